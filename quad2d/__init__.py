@@ -1,0 +1,31 @@
+"""quad2d: a planar quadcopter model, its simulation and its pictures.
+
+The core (this namespace) needs only NumPy:
+
+* :class:`Params` - the physical parameters, with units;
+* :func:`dynamics` - the state-space right-hand side f(x, u);
+* :func:`inputs_from_thrusts`, :func:`thrusts_from_inputs` - u <-> (F1, F2);
+* :func:`simulate` and :class:`Trajectory` - time integration.
+
+Submodules imported on use: :mod:`quad2d.analytic` (closed-form solutions),
+:mod:`quad2d.symbolic` (SymPy derivation), :mod:`quad2d.plotting` (matplotlib
+figures), :mod:`quad2d.widgets` (the animation widget and explorer).
+"""
+
+from .dynamics import dynamics, inputs_from_thrusts, thrusts_from_inputs
+from .integrators import METHODS
+from .params import Params
+from .simulate import GROUND_EPS, NonFiniteStateError, Trajectory, simulate
+
+__all__ = [
+    "Params",
+    "dynamics",
+    "inputs_from_thrusts",
+    "thrusts_from_inputs",
+    "simulate",
+    "Trajectory",
+    "NonFiniteStateError",
+    "METHODS",
+    "GROUND_EPS",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,39 @@
+"""Input checks shared by the public functions (one place for the messages)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def as_float_array(value, name: str) -> np.ndarray:
+    """Convert ``value`` to a float array or raise a ValueError naming it."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an array of real numbers, got {value!r}") from exc
+    return arr
+
+
+def check_last_axis(arr: np.ndarray, size: int, name: str, labels: str) -> None:
+    """Raise unless ``arr`` has shape (..., size)."""
+    if arr.ndim == 0 or arr.shape[-1] != size:
+        raise ValueError(
+            f"{name} must have shape (..., {size}) holding {labels}, got shape {arr.shape}"
+        )
+
+
+def check_finite(arr: np.ndarray, name: str) -> None:
+    """Raise unless every entry of ``arr`` is finite."""
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise ValueError(
+            f"{name} must be finite, got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}"
+        )
+
+
+def check_params(params) -> None:
+    """Raise unless ``params`` is a :class:`quad2d.Params`."""
+    from .params import Params
+
+    if not isinstance(params, Params):
+        raise ValueError(f"params must be a quad2d.Params, got {type(params).__name__}")
