@@ -1,0 +1,193 @@
+"""Matplotlib figures of a simulated run (imported on use: needs matplotlib).
+
+:func:`plot_states` draws the book's three-panel picture of a trajectory:
+
+1. positions ``y``, ``z`` (m) with the angle ``phi`` (rad) on a right-hand axis;
+2. velocities ``y_dot``, ``z_dot`` (m/s) with ``phi_dot`` (rad/s) on a right-hand axis;
+3. inputs ``u1`` (N) with ``u2`` (N) on a right-hand axis, since ``u2`` is often
+   thousands of times smaller than ``u1``.
+
+The three panels share the time axis.  A second run (for example a closed-form
+solution) can be drawn dashed on top of the first for comparison.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .simulate import Trajectory
+
+__all__ = ["plot_states"]
+
+# (column of the state, label, colour) for each line of the two state panels;
+# the first two of each panel go on the left axis, the third on the right one.
+_POSITION_LINES = [(0, "$y$", "C0"), (1, "$z$", "C1"), (2, r"$\phi$", "C2")]
+_VELOCITY_LINES = [(3, r"$\dot y$", "C0"), (4, r"$\dot z$", "C1"), (5, r"$\dot\phi$", "C2")]
+
+#: How a reference run is drawn: thin and dark, so it shows on top of the run.
+_REFERENCE_STYLE = dict(color="k", ls="--", lw=1.0)
+
+#: Runs no longer than this (s) get a major tick every second.
+_SECOND_TICKS_UP_TO = 20.0
+
+
+def _single_states(traj: Trajectory) -> np.ndarray:
+    """Check ``traj`` and return its (n, 6) state array."""
+    if not isinstance(traj, Trajectory):
+        raise ValueError(
+            f"traj must be a quad2d.Trajectory (from quad2d.simulate), got {type(traj).__name__}"
+        )
+    if traj.x.ndim != 2:
+        raise ValueError(
+            "plot_states draws one vehicle: traj.x must have shape (n, 6), got shape "
+            f"{traj.x.shape}; plot one vehicle of a batch by slicing it first"
+        )
+    if len(traj.t) == 0:
+        raise ValueError("traj has no samples to plot (did it start below ground?)")
+    return traj.x
+
+
+def _reference_states(reference, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """Return (times, states) of the reference run to draw dashed."""
+    if isinstance(reference, Trajectory):
+        return reference.t, _single_states(reference)
+    try:
+        x_ref = np.asarray(reference, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            "reference must be a quad2d.Trajectory or an array of states, "
+            f"got {type(reference).__name__}"
+        ) from exc
+    n = len(traj.t)
+    if x_ref.ndim != 2 or x_ref.shape[1] != 6 or x_ref.shape[0] < n:
+        raise ValueError(
+            "a reference state array must have shape (len(traj.t), 6) = "
+            f"{(n, 6)} (or more rows, e.g. a closed form over the full grid of a run "
+            f"that stopped early), got shape {x_ref.shape}"
+        )
+    return traj.t, x_ref[:n]
+
+
+def _separate_inputs(ax, twin, u1, u2) -> None:
+    """Set the input panel's limits so that u1 and u2 lines do not coincide.
+
+    ``u1`` (a thrust, usually positive) gets ``[min(0, u1), 1.5 max(u1)]``, so
+    it sits about two thirds of the way up; ``u2`` gets limits symmetric about
+    zero, so it sits at mid-height when it is zero and near the top (bottom)
+    when it is positive (negative).
+    """
+    top = float(np.max(u1))
+    if top > 0.0:
+        ax.set_ylim(min(0.0, float(np.min(u1))), 1.5 * top)
+    reach = float(np.max(np.abs(u2)))
+    if reach > 0.0:
+        twin.set_ylim(-1.25 * reach, 1.25 * reach)
+
+
+def plot_states(traj, title=None, fig=None, reference=None, reference_label="reference"):
+    """Plot the states and inputs of a run in three panels over time.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        A single run from :func:`quad2d.simulate`: ``traj.x`` of shape (n, 6).
+    title : str, optional
+        Title of the whole figure.
+    fig : matplotlib.figure.Figure, optional
+        An empty figure to draw into; by default a new 9 x 7 inch figure is
+        made with ``matplotlib.pyplot`` (so ``plt.show()`` displays it).
+    reference : Trajectory or array_like, optional
+        A second run drawn as dashed lines in the same colours, e.g. a
+        closed-form solution.  Either a Trajectory (drawn on its own times) or
+        a state array of shape (len(traj.t), 6) on ``traj.t``; longer arrays
+        are cut to ``len(traj.t)`` rows.  Only its states are drawn.
+    reference_label : str, optional
+        Legend entry of the dashed lines.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.  ``fig.axes[:3]`` are the panels (positions, velocities,
+        inputs, left-hand quantities), ``fig.axes[3:]`` their right-hand twins
+        (``phi``, ``phi_dot``, ``u2``).  Each line's label is its quantity.
+
+    Raises
+    ------
+    ValueError
+        If ``traj`` is not a single, non-empty Trajectory, ``reference`` has the
+        wrong shape, or ``fig`` is not a Figure.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import numpy as np
+    >>> from quad2d import Params, simulate
+    >>> p = Params()
+    >>> traj = simulate(np.zeros(6), [p.weight + 0.01, 0.0], np.linspace(0, 15, 1000))
+    >>> fig = plot_states(traj, title="Slow climb")
+    >>> len(fig.axes)
+    6
+    >>> import matplotlib.pyplot as plt; plt.close(fig)
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import MultipleLocator
+
+    x = _single_states(traj)
+    ref = None if reference is None else _reference_states(reference, traj)
+    if fig is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=(9, 7))
+    elif not isinstance(fig, Figure):
+        raise ValueError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
+    elif fig.axes:
+        raise ValueError("fig must be empty: plot_states lays out its own three panels")
+
+    t = traj.t
+    axes = fig.subplots(3, 1, sharex=True)
+    twins = [ax.twinx() for ax in axes]
+
+    def state_panel(ax, twin, lines, title, left_unit, right_unit):
+        handles = []
+        for k, (col, label, colour) in enumerate(lines):
+            target = twin if k == 2 else ax
+            handles += target.plot(t, x[:, col], color=colour, label=label)
+            if ref is not None:
+                target.plot(ref[0], ref[1][:, col], **_REFERENCE_STYLE,
+                            label=f"{label} ({reference_label})")
+        if ref is not None:
+            handles.append(Line2D([], [], **_REFERENCE_STYLE, label=reference_label))
+        ax.set_ylabel(left_unit)
+        twin.set_ylabel(right_unit)
+        ax.set_title(title, loc="left")
+        return handles
+
+    legends = [
+        state_panel(axes[0], twins[0], _POSITION_LINES, "Positions", "y, z (m)",
+                    r"$\phi$ (rad)"),
+        state_panel(axes[1], twins[1], _VELOCITY_LINES, "Velocities",
+                    r"$\dot y$, $\dot z$ (m/s)", r"$\dot\phi$ (rad/s)"),
+        axes[2].plot(t, traj.u1, color="C3", label="$u_1$")
+        + twins[2].plot(t, traj.u2, color="C4", label="$u_2$"),
+    ]
+    axes[2].set_ylabel("$u_1$ (N)")
+    twins[2].set_ylabel("$u_2$ (N)")
+    axes[2].set_title("Inputs", loc="left")
+    _separate_inputs(axes[2], twins[2], traj.u1, traj.u2)
+    axes[2].set_xlabel("time t (s)")
+
+    for ax, handles in zip(axes, legends):
+        # One legend per panel, centred above it, so it never hides data.
+        ax.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.0),
+                  ncols=len(handles), frameon=False, fontsize="small",
+                  borderaxespad=0.2, handlelength=1.5)
+        ax.grid(True)
+        ax.margins(x=0)
+    if t[-1] - t[0] <= _SECOND_TICKS_UP_TO:
+        axes[2].xaxis.set_major_locator(MultipleLocator(1.0))
+    if title is not None:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
