@@ -1,0 +1,70 @@
+# The book's two commands: `make book` builds the site, `make test` runs every test.
+# Both start from a fresh clone: they create the environment and install everything pinned.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+ENV_OK := $(VENV)/.installed
+NODE_OK := node_modules/.installed
+VENDOR := book/_extra/vendor
+VENDOR_OK := $(VENDOR)/.installed
+SITE   := _build/html
+PORT   ?= 8000
+
+.PHONY: help env vendor book serve test test-unit bench clean
+
+help:
+	@echo "make book    build the site into $(SITE) (creates .venv, installs pinned packages)"
+	@echo "make serve   serve the built site on http://127.0.0.1:$(PORT)"
+	@echo "make test    build the book and run all tests (unit, notebooks, real browser)"
+	@echo "make test-unit  only the quick tests of quad2d and the notebook sources"
+	@echo "make bench   run the benchmarks and print their table"
+	@echo "make clean   remove the build, keep the environment"
+
+env: $(ENV_OK)
+$(ENV_OK): requirements.txt pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	touch $@
+
+# The widget and math JavaScript the site serves itself (pinned in package-lock.json).
+$(NODE_OK): package.json package-lock.json
+	@command -v npm >/dev/null || { echo "error: npm is needed to install the pinned widget JavaScript (Debian: apt-get install npm)"; exit 1; }
+	npm ci --ignore-scripts --no-audit --no-fund
+	touch $@
+
+vendor: $(VENDOR_OK)
+$(VENDOR_OK): $(NODE_OK)
+	rm -rf $(VENDOR)
+	mkdir -p $(VENDOR)/html-manager $(VENDOR)/anywidget $(VENDOR)/mathjax
+	cp node_modules/requirejs/require.js $(VENDOR)/require.js
+	cp node_modules/@jupyter-widgets/html-manager/dist/embed-amd.js $(VENDOR)/html-manager/
+	cp node_modules/anywidget/dist/index.js $(VENDOR)/anywidget/index.js
+	cd node_modules/mathjax/es5 && cp -r tex-mml-chtml.js a11y adaptors input output ui ../../../$(VENDOR)/mathjax/
+	touch $@
+
+book: $(ENV_OK) $(VENDOR_OK)
+	$(BIN)/jupyter-book build . --warningiserror --keep-going
+	@echo
+	@echo "The book is built: open $(SITE)/index.html, or run 'make serve' and visit http://127.0.0.1:$(PORT)"
+
+serve:
+	@test -f $(SITE)/index.html || { echo "error: no site yet: run 'make book' first"; exit 1; }
+	$(BIN)/python -m http.server --bind 127.0.0.1 --directory $(SITE) $(PORT)
+
+# Unit, property and notebook-source tests, then the built site in a real browser.
+# The build itself executes every notebook and fails on any error or warning.
+test: book
+	bash tools/ensure-chromium.sh
+	$(BIN)/python -m pytest
+
+# Quick loop while editing quad2d: everything but the built-site tests.
+test-unit: $(ENV_OK)
+	$(BIN)/python -m pytest -m "not site"
+
+bench: $(ENV_OK)
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+clean:
+	rm -rf _build

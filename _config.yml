@@ -1,0 +1,69 @@
+# Jupyter Book 1.x configuration of the book. Build it with `make book`.
+title: "Flying a planar quadcopter from first principles"
+author: "The quad2d authors"
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns:
+  - .venv
+  - node_modules
+  - _build
+  - tests
+  - benchmarks
+  - README.md
+  - "**/.ipynb_checkpoints"
+
+execute:
+  # Every notebook is executed by the build; unchanged notebooks come from the cache.
+  execute_notebooks: cache
+  timeout: 600
+  allow_errors: false
+  # Anything a cell writes to stderr (a Python warning, say) becomes a Sphinx warning,
+  # and the build (run with -W) fails on it.
+  stderr_output: warn
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - colon_fence
+    - deflist
+    - dollarmath
+
+repository:
+  url: https://github.com/quad2d-book/quad2d-book
+  branch: main
+
+launch_buttons:
+  notebook_interface: jupyterlab
+  binderhub_url: https://mybinder.org
+  colab_url: https://colab.research.google.com
+  thebe: false
+
+html:
+  use_repository_button: true
+  use_issues_button: false
+  use_edit_page_button: false
+  home_page_in_navbar: true
+
+latex:
+  latex_documents:
+    targetname: book.tex
+
+sphinx:
+  extra_extensions:
+    - sphinx_exercise
+  local_extensions:
+    quad2d_site: book/_ext
+  config:
+    # Served by the site itself, at its root: MathJax, require.js, the widget manager
+    # and anywidget (copied from node_modules by `make vendor`) and the require.js
+    # paths that point at them. Kept out of _static, whose scripts land on every page.
+    html_extra_path: ["book/_extra"]
+    mathjax_path: "../vendor/mathjax/tex-mml-chtml.js"
+    nb_ipywidgets_js:
+      ../vendor/require.js: {}
+      ../require-config.js: {}
+      ../vendor/html-manager/embed-amd.js: {}
+    html_show_sourcelink: false
+    # A cell error stops the build at once, with the traceback.
+    nb_execution_raise_on_error: true
+    nb_execution_show_tb: true

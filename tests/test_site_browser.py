@@ -1,0 +1,162 @@
+"""A real browser over the built site.
+
+Playwright drives headless Chromium (Debian's, at ``$CHROMIUM``) over ``_build/html``
+served on 127.0.0.1. Every page of the book is opened; the test fails on any request
+that leaves that origin and on any JavaScript error. On each page with animations it
+presses Play on every one and checks that the frame index advances and the picture
+changes. Screenshots go to ``_build/screenshots/``.
+
+Run it after ``make book`` (``make test`` does both).
+"""
+
+from __future__ import annotations
+
+import functools
+import http.server
+import os
+import re
+import threading
+from pathlib import Path
+from urllib.parse import urlparse
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SITE = ROOT / "_build" / "html"
+SHOTS = ROOT / "_build" / "screenshots"
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+
+pytestmark = pytest.mark.site
+
+# The book's chapters, from the table of contents (index.html only redirects).
+PAGES = sorted(p.relative_to(SITE).as_posix() for p in (SITE / "book").glob("*.html"))
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):  # keep the test output readable
+        pass
+
+
+@pytest.fixture(scope="module")
+def site_url():
+    if not (SITE / "index.html").exists():
+        pytest.fail(f"no built site at {SITE}: run 'make book' first")
+    handler = functools.partial(_QuietHandler, directory=str(SITE))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+    thread.join()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"Chromium not found at {CHROMIUM} (make test installs Debian's chromium)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(
+            executable_path=CHROMIUM,
+            args=[
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+            ],
+        )
+        yield b
+        b.close()
+
+
+class PageWatch:
+    """Open a page while recording requests to other origins and page errors."""
+
+    def __init__(self, browser, site_url):
+        self.origin = urlparse(site_url).netloc
+        self.outside: list[str] = []
+        self.errors: list[str] = []
+        self.context = browser.new_context(viewport={"width": 1280, "height": 900})
+        self.context.route("**/*", self._route)
+        self.page = self.context.new_page()
+        self.page.on("pageerror", lambda exc: self.errors.append(str(exc)))
+        self.page.on("response", self._response)
+
+    def _route(self, route):
+        url = urlparse(route.request.url)
+        if url.scheme in ("data", "blob") or url.netloc == self.origin:
+            route.continue_()
+        else:
+            self.outside.append(route.request.url)
+            route.abort()
+
+    def _response(self, response):
+        # A script or stylesheet of the site's own that is missing is an error too.
+        # (The widget manager's icon fonts are not served: no widget here uses them.)
+        if response.status >= 400 and response.request.resource_type in ("script", "stylesheet"):
+            self.errors.append(f"HTTP {response.status} for {response.url}")
+
+    def close(self):
+        self.context.close()
+
+
+def test_site_has_the_chapters():
+    assert PAGES, f"no chapter pages under {SITE / 'book'}"
+    names = {Path(p).stem for p in PAGES}
+    for slug in ("00_introduction", "01_free_body_diagram", "02_state_space", "03_euler_simulation"):
+        assert slug in names
+
+
+@pytest.mark.parametrize("page_path", PAGES)
+def test_page_is_self_contained_and_animations_play(browser, site_url, page_path):
+    watch = PageWatch(browser, site_url)
+    page = watch.page
+    try:
+        page.goto(f"{site_url}/{page_path}", wait_until="load")
+        # MathJax typesets every equation, from the site's own copy.
+        if page.locator("div.math, span.math").count():
+            page.wait_for_selector("mjx-container", timeout=20_000)
+        players = page.locator(".quad2d-player")
+        n_expected = _count_widget_outputs(SITE / page_path)
+        if n_expected:
+            page.wait_for_function(
+                f"document.querySelectorAll('.quad2d-player canvas.quad2d-scene').length >= {n_expected}",
+                timeout=30_000,
+            )
+        assert players.count() == n_expected
+        stem = Path(page_path).stem
+        SHOTS.mkdir(parents=True, exist_ok=True)
+        for k in range(players.count()):
+            player = players.nth(k)
+            player.scroll_into_view_if_needed()
+            frame0 = int(player.get_attribute("data-frame"))
+            nframes = int(player.get_attribute("data-nframes"))
+            assert nframes > 1
+            canvas = player.locator("canvas.quad2d-scene")
+            before = canvas.evaluate("c => c.toDataURL()")
+            player.locator('button[aria-label="Play"]').click()
+            page.wait_for_function(
+                "([el, f0]) => Number(el.getAttribute('data-frame')) > f0 + 5",
+                arg=[player.element_handle(), frame0],
+                timeout=10_000,
+            )
+            after = canvas.evaluate("c => c.toDataURL()")
+            assert after != before, f"animation {k} on {page_path}: the canvas did not change"
+            # While it plays, the same button offers to pause.
+            assert player.locator('button[aria-label="Pause"]').count() == 1
+            player.screenshot(path=str(SHOTS / f"{stem}-animation-{k}.png"))
+        page.screenshot(path=str(SHOTS / f"{stem}.png"), full_page=False)
+        assert not watch.outside, f"{page_path} requested other origins: {watch.outside}"
+        assert not watch.errors, f"{page_path} raised JavaScript errors: {watch.errors}"
+    finally:
+        watch.close()
+
+
+def _count_widget_outputs(html_path: Path) -> int:
+    """Number of quad2d animation views that the built page embeds."""
+    text = html_path.read_text(encoding="utf-8")
+    return len(re.findall(r"application/vnd\.jupyter\.widget-view\+json", text))

@@ -1,0 +1,63 @@
+"""The built site (after ``make book``): self-contained pages of bounded weight."""
+
+from __future__ import annotations
+
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+from urllib.parse import unquote
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SITE = ROOT / "_build" / "html"
+PAGES = sorted((SITE / "book").glob("*.html"))
+MAX_PAGE_BYTES = 1_000_000
+
+pytestmark = pytest.mark.site  # needs the built site (make book)
+
+
+def _page_weight(page: Path) -> int:
+    """Bytes of a page plus the images it embeds (shared scripts and styles excluded)."""
+    html = page.read_text(encoding="utf-8")
+    total = len(html.encode("utf-8"))
+    for src in set(re.findall(r'<img[^>]+src="([^"]+)"', html)):
+        if not src.startswith("data:"):
+            total += (page.parent / unquote(src.split("?")[0])).stat().st_size
+    return total
+
+
+def test_site_was_built():
+    assert (SITE / "index.html").exists(), "run 'make book' first"
+    assert PAGES
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.stem)
+def test_page_weighs_under_one_megabyte(page):
+    assert _page_weight(page) <= MAX_PAGE_BYTES
+
+
+class _Resources(HTMLParser):
+    """Collect the URLs a page makes the browser fetch as it loads."""
+
+    def __init__(self):
+        super().__init__()
+        self.urls: list[str] = []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag in ("script", "img", "iframe", "audio", "video", "source") and a.get("src"):
+            self.urls.append(a["src"])
+        if tag == "link" and a.get("href") and set((a.get("rel") or "").split()) & {
+            "stylesheet", "preload", "modulepreload", "icon", "prefetch"
+        }:
+            self.urls.append(a["href"])
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.stem)
+def test_page_loads_nothing_from_other_sites(page):
+    parser = _Resources()
+    parser.feed(page.read_text(encoding="utf-8"))
+    assert parser.urls, "no resources found: the parser is not reading the page"
+    external = [u for u in parser.urls if re.match(r"^(https?:)?//", u)]
+    assert not external, f"{page.name} loads {external}"
