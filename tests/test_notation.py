@@ -1,0 +1,64 @@
+"""The notation table covers the book's symbols and agrees with Params."""
+
+from dataclasses import fields
+
+import pytest
+
+from quad2d import Params
+from quad2d.notation import notation_rows, notation_table
+
+ROWS = notation_rows()
+BY_CODE = {r.code: r for r in ROWS}
+
+
+def test_every_params_field_with_its_unit_and_default():
+    defaults = Params()
+    for f in fields(Params):
+        row = BY_CODE[f"params.{f.name}"]
+        assert row.unit == Params.UNITS[f.name]
+        assert row.default == getattr(defaults, f.name)
+        assert row.symbol == f.name  # the symbol of a parameter is its field name
+
+
+def test_defaults_follow_the_params_given():
+    other = Params(m=2.5, l=0.3)
+    rows = {r.code: r for r in notation_rows(other)}
+    assert rows["params.m"].default == 2.5
+    assert rows["params.l"].default == 0.3
+    assert "| 2.5 |" in notation_table(other)
+
+
+def test_code_names_and_symbols_are_unique():
+    codes = [r.code for r in ROWS]
+    symbols = [r.symbol for r in ROWS]
+    assert len(set(codes)) == len(codes)
+    assert len(set(symbols)) == len(symbols)
+
+
+@pytest.mark.parametrize(
+    "code, unit",
+    [
+        ("t", "s"), ("y", "m"), ("z", "m"), ("phi", "rad"), ("y_dot", "m/s"), ("z_dot", "m/s"),
+        ("phi_dot", "rad/s"), ("x", "m, m, rad, m/s, m/s, rad/s"), ("u", "N"), ("u1", "N"),
+        ("u2", "N"), ("F1", "N"), ("F2", "N"), ("dt", "s"), ("tau", "N m"), ("(y, z)", "-"),
+        ("dynamics", "units of x per second"),
+    ],
+)
+def test_the_book_symbols_are_covered_with_units(code, unit):
+    assert BY_CODE[code].unit == unit
+    assert BY_CODE[code].default is None  # only parameters have defaults
+
+
+def test_markdown_table_has_one_row_per_entry_and_shows_defaults():
+    lines = notation_table().splitlines()
+    assert lines[0].startswith("| Symbol |") and lines[1].startswith("|---")
+    body = lines[2:]
+    assert len(body) == len(ROWS)
+    for line, row in zip(body, ROWS):
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        assert len(cells) == 5, line
+        assert cells[0] == f"${row.symbol}$" and cells[1] == f"`{row.code}`"
+    m_line = next(line for line in body if "`params.m`" in line)
+    assert m_line.endswith(f"| {Params().m:g} |") and "| kg |" in m_line
+    g_line = next(line for line in body if "`params.g`" in line)
+    assert "m/s²" in g_line
