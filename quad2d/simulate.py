@@ -204,7 +204,7 @@ def simulate(
     (1000, 6)
     """
     check_params(params)
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
     step = METHODS[method]
     t = _check_time_grid(t)
