@@ -102,8 +102,8 @@ def _check_time_grid(t) -> np.ndarray:
     if np.any(steps <= 0):
         i = int(np.argmax(steps <= 0))
         raise ValueError(
-            f"t must be strictly increasing, but t[{i + 1}] = {t[i + 1]!r} "
-            f"follows t[{i}] = {t[i]!r}"
+            f"t must be strictly increasing, but t[{i + 1}] = {float(t[i + 1])!r} "
+            f"follows t[{i}] = {float(t[i])!r}"
         )
     return t
 
