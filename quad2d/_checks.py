@@ -8,7 +8,10 @@ import numpy as np
 def as_float_array(value, name: str) -> np.ndarray:
     """Convert ``value`` to a float array or raise a ValueError naming it."""
     try:
-        arr = np.asarray(value, dtype=float)
+        arr = np.asarray(value)
+        if arr.dtype.kind == "c":
+            raise TypeError("complex")
+        arr = arr.astype(float, copy=False)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be an array of real numbers, got {value!r}") from exc
     return arr

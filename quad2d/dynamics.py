@@ -74,8 +74,9 @@ def dynamics(x, u, params: Params = _DEFAULT) -> np.ndarray:
     Hover: thrust equal to the weight, no torque, level body.
 
     >>> p = Params()
-    >>> dynamics([0, 0, 0, 0, 0, 0], [p.m * p.g, 0.0], p)
-    array([0., 0., 0., 0., 0., 0.])
+    >>> xdot = dynamics([0, 0, 0, 0, 0, 0], [p.m * p.g, 0.0], p)
+    >>> xdot.shape, bool(np.all(xdot == 0.0))
+    ((6,), True)
     """
     check_params(params)
     x = as_float_array(x, "x")

@@ -132,6 +132,8 @@ def _input_table(u, n: int, batch: tuple) -> np.ndarray:
 def _policy_input(policy: Policy, t: float, x: np.ndarray, batch: tuple) -> np.ndarray:
     ui = as_float_array(policy(t, x), "the input returned by the policy")
     try:
+        if ui.shape[-1:] != (2,):  # a scalar or (N, 1) is not an input pair
+            raise ValueError
         ui = np.broadcast_to(ui, (*batch, 2))
     except ValueError:
         raise ValueError(
