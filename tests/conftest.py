@@ -22,6 +22,8 @@ settings.register_profile(
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
 )
+# A longer hunt for edge cases: ``pytest tests --hypothesis-profile=thorough``.
+settings.register_profile("thorough", max_examples=2000, deadline=None)
 settings.load_profile("quad2d")
 
 
