@@ -237,7 +237,7 @@ def simulate(
             if stop_below_ground and x[i, 1] < -GROUND_EPS:
                 event, end = "ground", i
                 break
-            uu[i] = _policy_input(policy, t[i], x[i], batch) if policy else table[i]
+            uu[i] = _policy_input(policy, t[i], x[i].copy(), batch) if policy else table[i]
             if i == n - 1:
                 break
             x[i + 1] = step(x[i], uu[i], t[i + 1] - t[i], params)
