@@ -336,6 +336,15 @@ def test_policy_sees_every_sample_and_its_inputs_are_recorded(method):
     assert np.array_equal(simulate([0, 0.5, 0, 0, 0, 0], traj.u, t, method=method).x, traj.x)
 
 
+def test_a_policy_cannot_rewrite_the_trajectory_through_its_argument():
+    def careless(t, x):
+        x[1] = 100.0  # scribbles on the state it was given
+        return [P.weight, 0.0]
+
+    traj = simulate(np.zeros(6), careless, np.linspace(0.0, 1.0, 3))
+    assert np.array_equal(traj.x, np.zeros((3, 6)))
+
+
 def test_policy_feedback_is_applied():
     # the PD hold brings the vehicle from z = 0 to z = 1 m
     t = np.linspace(0.0, 20.0, 2001)
