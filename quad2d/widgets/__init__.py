@@ -1,0 +1,17 @@
+"""Browser-side animation of the planar quadcopter (needs ipywidgets and anywidget).
+
+* :func:`animate` and :class:`QuadAnimation` - a trajectory played in the
+  browser with its own controls and strip chart; it keeps working in a static
+  page built from an executed notebook.
+* :class:`Explorer` - sliders for u1, u2 and the duration that re-simulate in a
+  live kernel and update the animation.
+
+``import quad2d`` does not import this subpackage; import it explicitly::
+
+    from quad2d.widgets import animate
+"""
+
+from .animation import QuadAnimation, animate
+from .explorer import Explorer
+
+__all__ = ["QuadAnimation", "animate", "Explorer"]
