@@ -66,8 +66,8 @@ def dynamics(x, u, params: Params = _DEFAULT) -> np.ndarray:
     Raises
     ------
     ValueError
-        If the shapes are not (..., 6) and (..., 2), do not broadcast, or an
-        entry is not finite.
+        If the shapes are not (..., 6) and (..., 2), do not broadcast, an
+        entry is not finite, or the result overflows.
 
     Examples
     --------
@@ -91,7 +91,13 @@ def dynamics(x, u, params: Params = _DEFAULT) -> np.ndarray:
         ) from None
     check_finite(x, "x")
     check_finite(u, "u")
-    return _rhs(x, u, params)
+    with np.errstate(over="ignore", invalid="ignore"):
+        xdot = _rhs(x, u, params)
+    if not np.all(np.isfinite(xdot)):
+        raise ValueError(
+            "f(x, u) overflowed to a non-finite value: x or u is too large for float64"
+        )
+    return xdot
 
 
 def inputs_from_thrusts(F1, F2) -> np.ndarray:
@@ -115,7 +121,10 @@ def inputs_from_thrusts(F1, F2) -> np.ndarray:
     """
     F1 = as_float_array(F1, "F1")
     F2 = as_float_array(F2, "F2")
-    F1, F2 = np.broadcast_arrays(F1, F2)
+    try:
+        F1, F2 = np.broadcast_arrays(F1, F2)
+    except ValueError:
+        raise ValueError(f"F1 of shape {F1.shape} and F2 of shape {F2.shape} do not broadcast") from None
     return np.stack([F1 + F2, F1 - F2], axis=-1)
 
 

@@ -165,7 +165,9 @@ def simulate(
 
         * a constant, shape (2,);
         * a per-step table, shape (len(t), 2), or (len(t), N, 2) for a batch;
-          row i is held from ``t[i]`` to ``t[i + 1]``;
+          row i is held from ``t[i]`` to ``t[i + 1]`` (so with a batch of
+          N = len(t) vehicles an (N, 2) array is read as a table over time;
+          give one input per vehicle as a (len(t), N, 2) table or a policy);
         * a policy ``u = policy(t, x)`` called at every sample with the time (s)
           and the state (shape (6,) or (N, 6)), returning shape (2,) or (N, 2).
     t : array_like, shape (n,)

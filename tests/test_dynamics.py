@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -224,3 +225,15 @@ def test_params_of_the_wrong_type(params):
 def test_complex_states_are_rejected_not_truncated(x):
     with pytest.raises(ValueError, match="x must be an array of real numbers"):
         dynamics(x, [1.0, 0.0])
+
+
+def test_overflowing_derivative_raises_instead_of_returning_inf():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="overflow"):
+            dynamics(np.zeros(6), [0.0, 1e306])
+
+
+def test_thrusts_that_do_not_broadcast_are_named():
+    with pytest.raises(ValueError, match="F1 of shape .* F2 of shape"):
+        inputs_from_thrusts(np.ones(3), np.ones(2))
