@@ -65,7 +65,12 @@ _BEFORE_PARAMS = [
     ),
     (r"\mathbf{u}", "u", "input $[u_1, u_2]$", "N"),
     ("u_1", "u1", "total thrust $F_1 + F_2$", "N"),
-    ("u_2", "u2", "thrust difference $F_1 - F_2$ (positive turns the body counter-clockwise)", "N"),
+    (
+        "u_2",
+        "u2",
+        "thrust difference $F_1 - F_2$ (positive turns the body counter-clockwise)",
+        "N",
+    ),
     ("F_1", "F1", "thrust of the rotor on the body's $+y$ arm, along the body $z$ axis", "N"),
     ("F_2", "F2", "thrust of the rotor on the body's $-y$ arm, along the body $z$ axis", "N"),
 ]

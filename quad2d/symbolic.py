@@ -179,7 +179,8 @@ def newton_euler() -> tuple[sm.Eq, sm.Eq, sm.Eq]:
     force = thrust_1 + thrust_2 + weight
     torque = r_1.cross(thrust_1) + r_2.cross(thrust_2)
     torque = torque.applyfunc(sm.simplify)
-    assert torque[1] == 0 and torque[2] == 0 and force[0] == 0  # planar motion
+    if torque[1] != 0 or torque[2] != 0 or force[0] != 0:  # pragma: no cover
+        raise RuntimeError("the derivation left the y-z plane: check the rotation and arms")
     t = s.t
     return (
         sm.Eq(s.m * s.y.diff(t, 2), sm.factor_terms(force[1])),

@@ -100,7 +100,8 @@ def test_to_state_symbols_replaces_derivatives_before_functions():
     out = to_state_symbols(expr)
     printed = {str(s): sm.latex(s) for s in out.free_symbols}
     assert printed == {"yddot": r"\ddot{y}", "ydot": r"\dot{y}", "y": "y"}
-    assert out == sm.Symbol("yddot", real=True) + 2 * sm.Symbol("ydot", real=True) + 3 * sm.Symbol("y", real=True)
+    y_, y_dot, y_ddot = (sm.Symbol(name, real=True) for name in ("y", "ydot", "yddot"))
+    assert out == y_ddot + 2 * y_dot + 3 * y_
 
 
 @pytest.mark.parametrize(
