@@ -11,6 +11,9 @@ exclude_patterns:
   - benchmarks
   - README.md
   - "**/.ipynb_checkpoints"
+  - .pytest_cache
+  - .hypothesis
+  - tools
 
 execute:
   # Every notebook is executed by the build; unchanged notebooks come from the cache.

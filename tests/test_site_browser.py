@@ -119,7 +119,7 @@ def test_page_is_self_contained_and_animations_play(browser, site_url, page_path
         page.goto(f"{site_url}/{page_path}", wait_until="load")
         # MathJax typesets every equation, from the site's own copy.
         if page.locator("div.math, span.math").count():
-            page.wait_for_selector("mjx-container", timeout=20_000)
+            page.wait_for_selector("mjx-container", state="attached", timeout=20_000)
         players = page.locator(".quad2d-player")
         n_expected = _count_widget_outputs(SITE / page_path)
         if n_expected:
