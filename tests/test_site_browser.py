@@ -136,16 +136,20 @@ def test_page_is_self_contained_and_animations_play(browser, site_url, page_path
             frame0 = int(player.get_attribute("data-frame"))
             nframes = int(player.get_attribute("data-nframes"))
             assert nframes > 1
-            canvas = player.locator("canvas.quad2d-scene")
-            before = canvas.evaluate("c => c.toDataURL()")
+            # The picture: the scene and the strip chart with its time cursor.
+            pixels = "el => [...el.querySelectorAll('canvas')].map(c => c.toDataURL()).join()"
+            assert player.locator("canvas.quad2d-scene").count() == 1
+            before = player.evaluate(pixels)
             player.locator('button[aria-label="Play"]').click()
+            # Let a twentieth of the run go by (under a second of scenario A at 1x).
+            step = max(5, nframes // 20)
             page.wait_for_function(
-                "([el, f0]) => Number(el.getAttribute('data-frame')) > f0 + 5",
-                arg=[player.element_handle(), frame0],
-                timeout=10_000,
+                "([el, f]) => Number(el.getAttribute('data-frame')) >= f",
+                arg=[player.element_handle(), frame0 + step],
+                timeout=15_000,
             )
-            after = canvas.evaluate("c => c.toDataURL()")
-            assert after != before, f"animation {k} on {page_path}: the canvas did not change"
+            after = player.evaluate(pixels)
+            assert after != before, f"animation {k} on {page_path}: the picture did not change"
             # While it plays, the same button offers to pause.
             assert player.locator('button[aria-label="Pause"]').count() == 1
             player.screenshot(path=str(SHOTS / f"{stem}-animation-{k}.png"))
