@@ -5,27 +5,32 @@ The core (this namespace) needs only NumPy:
 * :class:`Params` - the physical parameters, with units;
 * :func:`dynamics` - the state-space right-hand side f(x, u);
 * :func:`inputs_from_thrusts`, :func:`thrusts_from_inputs` - u <-> (F1, F2);
-* :func:`simulate` and :class:`Trajectory` - time integration.
+* :func:`saturate` - the input the rotors can give (limits of ``Params.F_max``);
+* :func:`simulate` and :class:`Trajectory` - time integration (methods in
+  :data:`ALL_METHODS`; SciPy is imported only by the adaptive ones).
 
 Submodules imported on use: :mod:`quad2d.analytic` (closed-form solutions),
 :mod:`quad2d.symbolic` (SymPy derivation), :mod:`quad2d.plotting` (matplotlib
 figures), :mod:`quad2d.widgets` (the animation widget and explorer).
 """
 
-from .dynamics import dynamics, inputs_from_thrusts, thrusts_from_inputs
+from .dynamics import dynamics, inputs_from_thrusts, saturate, thrusts_from_inputs
 from .integrators import METHODS
 from .params import Params
-from .simulate import GROUND_EPS, NonFiniteStateError, Trajectory, simulate
+from .simulate import ALL_METHODS, GROUND_EPS, Event, NonFiniteStateError, Trajectory, simulate
 
 __all__ = [
     "Params",
     "dynamics",
     "inputs_from_thrusts",
     "thrusts_from_inputs",
+    "saturate",
     "simulate",
     "Trajectory",
     "NonFiniteStateError",
     "METHODS",
+    "ALL_METHODS",
+    "Event",
     "GROUND_EPS",
 ]
 __version__ = "0.1.0"

@@ -14,35 +14,100 @@ Then ``x_dot = f(x, u)`` with
     y_ddot   = -(u1 / m) sin(phi)
     z_ddot   =  (u1 / m) cos(phi) - g
     phi_ddot =  (l / I) u2
+
+plus, when present, linear drag ``-drag (v - w) / m`` on the velocity v of C
+relative to the wind w, and an external force and torque ``d = [d_y, d_z, d_phi]``
+(N, N, N m): ``+d_y / m``, ``+d_z / m`` and ``+d_phi / I``.
+
+The equations are written once, in :func:`_field`, on the six state
+components; the array function :func:`dynamics` and the integrators all use it.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from ._checks import as_float_array, check_finite, check_last_axis, check_params
 from .params import Params
 
-__all__ = ["dynamics", "inputs_from_thrusts", "thrusts_from_inputs"]
+__all__ = ["dynamics", "inputs_from_thrusts", "thrusts_from_inputs", "saturate"]
 
 _DEFAULT = Params()
 
 
-def _rhs(x: np.ndarray, u: np.ndarray, params: Params) -> np.ndarray:
-    """f(x, u) without input checks; x (..., 6), u (..., 2), broadcasting."""
-    phi = x[..., 2]
-    u1 = u[..., 0]
-    a = u1 / params.m
-    shape = np.broadcast_shapes(x.shape, u.shape[:-1] + (6,))
-    xdot = np.empty(shape)
-    xdot[..., 0:3] = x[..., 3:6]
-    xdot[..., 3] = -a * np.sin(phi)
-    xdot[..., 4] = a * np.cos(phi) - params.g
-    xdot[..., 5] = (params.l / params.I) * u[..., 1]
-    return xdot
+def _field(u, params, d=None, w=None, sin=np.sin, cos=np.cos):
+    """The vector field ``x -> f(x, u)`` for an input held fixed: the model's physics.
+
+    This is the one place where the equations of motion are written; every
+    other function (:func:`dynamics`, the integrators of :func:`quad2d.simulate`)
+    evaluates them through it.  The terms that only depend on the input are
+    computed once, so a step that evaluates the field several times (RK4: four)
+    pays for them once.
+
+    Parameters
+    ----------
+    u : sequence of 2 floats or arrays
+        ``u1, u2``, N (as applied).
+    params : Params
+    d : sequence of 3, optional
+        External force and torque ``d_y, d_z, d_phi`` (N, N, N m).
+    w : sequence of 2, optional
+        Wind ``w_y, w_z`` (m/s); matters only with ``params.drag > 0``.
+    sin, cos : callables
+        ``math.sin``/``math.cos`` for floats (fast), ``np.sin``/``np.cos`` for arrays.
+
+    Returns
+    -------
+    callable
+        ``f(x)``: from the 6 state components ``y, z, phi, y_dot, z_dot,
+        phi_dot`` (floats or arrays that broadcast together) to the tuple of
+        their derivatives ``y_dot, z_dot, phi_dot, y_ddot, z_ddot, phi_ddot``.
+    """
+    u1, u2 = u
+    m, g = params.m, params.g
+    a = u1 / m  # thrust acceleration along the body z axis, m/s^2
+    phi_ddot = (params.l / params.I) * u2  # rad/s^2
+    k = params.drag / m  # 1/s
+    wy, wz = (0.0, 0.0) if w is None else w
+    if d is not None:
+        dy, dz = d[0] / m, d[1] / m
+        phi_ddot = phi_ddot + d[2] / params.I
+
+    def f(x):
+        phi, y_dot, z_dot = x[2], x[3], x[4]
+        y_ddot = -a * sin(phi)
+        z_ddot = a * cos(phi) - g
+        if k:  # linear drag on the velocity relative to the air
+            y_ddot = y_ddot - k * (y_dot - wy)
+            z_ddot = z_ddot - k * (z_dot - wz)
+        if d is not None:
+            y_ddot = y_ddot + dy
+            z_ddot = z_ddot + dz
+        return (y_dot, z_dot, x[5], y_ddot, z_ddot, phi_ddot)
+
+    return f
 
 
-def dynamics(x, u, params: Params = _DEFAULT) -> np.ndarray:
+def _scalar_field(u, params, d=None, w=None):
+    """:func:`_field` for one vehicle whose components are Python floats."""
+    return _field(u, params, d, w, math.sin, math.cos)
+
+
+def _rhs(x: np.ndarray, u: np.ndarray, params: Params, d=None, w=None) -> np.ndarray:
+    """f(x, u) on arrays without input checks; x (..., 6), u (..., 2), broadcasting."""
+    comps = _field(
+        tuple(np.moveaxis(u, -1, 0)),
+        params,
+        None if d is None else tuple(np.moveaxis(d, -1, 0)),
+        None if w is None else tuple(np.moveaxis(w, -1, 0)),
+    )(tuple(np.moveaxis(x, -1, 0)))
+    shape = np.broadcast_shapes(*(np.shape(c) for c in comps))
+    return np.stack([np.broadcast_to(c, shape) for c in comps], axis=-1)
+
+
+def dynamics(x, u, params: Params = _DEFAULT, disturbance=None, wind=None) -> np.ndarray:
     """Right-hand side f(x, u) of the state-space model x_dot = f(x, u).
 
     Parameters
@@ -51,11 +116,15 @@ def dynamics(x, u, params: Params = _DEFAULT) -> np.ndarray:
         State ``[y, z, phi, y_dot, z_dot, phi_dot]`` in m, m, rad, m/s, m/s,
         rad/s.  Leading dimensions index a batch of vehicles.
     u : array_like, shape (..., 2)
-        Input ``[u1, u2] = [F1 + F2, F1 - F2]`` in N.  Broadcasts against the
-        batch dimensions of ``x`` (e.g. x of shape (N, 6) with u of shape (2,)
-        or (N, 2)).
+        Input ``[u1, u2] = [F1 + F2, F1 - F2]`` in N, as applied (no
+        saturation here: see :func:`saturate`).  Broadcasts against the batch
+        dimensions of ``x`` (e.g. x of shape (N, 6) with u of shape (2,) or (N, 2)).
     params : Params, optional
         Physical parameters; the post's values by default.
+    disturbance : array_like, shape (..., 3), optional
+        External force and torque ``[d_y, d_z, d_phi]`` in N, N, N m.
+    wind : array_like, shape (..., 2), optional
+        Air velocity ``[w_y, w_z]`` in m/s; acts through ``params.drag``.
 
     Returns
     -------
@@ -66,8 +135,8 @@ def dynamics(x, u, params: Params = _DEFAULT) -> np.ndarray:
     Raises
     ------
     ValueError
-        If the shapes are not (..., 6) and (..., 2), do not broadcast, an
-        entry is not finite, or the result overflows.
+        If the shapes are not (..., 6), (..., 2), (..., 3) and (..., 2), do not
+        broadcast, an entry is not finite, or the result overflows.
 
     Examples
     --------
@@ -83,16 +152,24 @@ def dynamics(x, u, params: Params = _DEFAULT) -> np.ndarray:
     u = as_float_array(u, "u")
     check_last_axis(x, 6, "x", "[y, z, phi, y_dot, z_dot, phi_dot]")
     check_last_axis(u, 2, "u", "[u1, u2] = [F1 + F2, F1 - F2]")
+    arrays = [("x", x), ("u", u)]
+    if disturbance is not None:
+        disturbance = as_float_array(disturbance, "disturbance")
+        check_last_axis(disturbance, 3, "disturbance", "[d_y, d_z, d_phi] in N, N, N m")
+        arrays.append(("disturbance", disturbance))
+    if wind is not None:
+        wind = as_float_array(wind, "wind")
+        check_last_axis(wind, 2, "wind", "[w_y, w_z] in m/s")
+        arrays.append(("wind", wind))
     try:
-        np.broadcast_shapes(x.shape[:-1], u.shape[:-1])
+        np.broadcast_shapes(*(a.shape[:-1] for _, a in arrays))
     except ValueError:
-        raise ValueError(
-            f"the batch shapes of x {x.shape} and u {u.shape} do not broadcast"
-        ) from None
-    check_finite(x, "x")
-    check_finite(u, "u")
+        shapes = " and ".join(f"{n} {a.shape}" for n, a in arrays)
+        raise ValueError(f"the batch shapes of {shapes} do not broadcast") from None
+    for name, a in arrays:
+        check_finite(a, name)
     with np.errstate(over="ignore", invalid="ignore"):
-        xdot = _rhs(x, u, params)
+        xdot = _rhs(x, u, params, disturbance, wind)
     if not np.all(np.isfinite(xdot)):
         raise ValueError(
             "f(x, u) overflowed to a non-finite value: x or u is too large for float64"
@@ -150,3 +227,46 @@ def thrusts_from_inputs(u) -> tuple[np.ndarray, np.ndarray]:
     u = as_float_array(u, "u")
     check_last_axis(u, 2, "u", "[u1, u2] = [F1 + F2, F1 - F2]")
     return 0.5 * (u[..., 0] + u[..., 1]), 0.5 * (u[..., 0] - u[..., 1])
+
+
+def _saturate(u: np.ndarray, F_max) -> np.ndarray:
+    """:func:`saturate` without checks, for (..., 2) float arrays."""
+    if F_max is None:
+        return u
+    F1 = np.clip(0.5 * (u[..., 0] + u[..., 1]), 0.0, F_max)
+    F2 = np.clip(0.5 * (u[..., 0] - u[..., 1]), 0.0, F_max)
+    return np.stack([F1 + F2, F1 - F2], axis=-1)
+
+
+def saturate(u, params: Params = _DEFAULT) -> np.ndarray:
+    """The input the rotors can actually give: each thrust clipped to [0, F_max].
+
+    The limits act on each rotor, not on u: the commanded thrusts
+    ``F1 = (u1 + u2) / 2`` and ``F2 = (u1 - u2) / 2`` are each clipped to
+    ``[0, params.F_max]`` and recombined.  With ``params.F_max = None`` (unlimited,
+    the default) u is returned unchanged, negative thrusts included.
+
+    Parameters
+    ----------
+    u : array_like, shape (..., 2)
+        Commanded ``[u1, u2]``, N.
+    params : Params, optional
+        Supplies ``F_max``, N.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        Applied ``[u1, u2]``, N.
+
+    Examples
+    --------
+    A command of F1 = 6 N, F2 = -1 N on rotors limited to 5 N:
+
+    >>> saturate([5.0, 7.0], Params(F_max=5.0))
+    array([5., 5.])
+    """
+    check_params(params)
+    u = as_float_array(u, "u")
+    check_last_axis(u, 2, "u", "[u1, u2] = [F1 + F2, F1 - F2]")
+    check_finite(u, "u")
+    return _saturate(u, params.F_max)

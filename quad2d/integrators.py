@@ -1,52 +1,107 @@
-"""One-step integration rules for x_dot = f(x, u).
+"""One-step integration rules for x_dot = f(x).
 
-Each rule advances a state (or a batch of states) by one step ``dt`` with the
-input ``u`` held constant over the step (a zero-order hold, as a digital
-controller applies it).  They all share the signature
-``step(x, u, dt, params) -> x_next`` and are looked up by name in
-:data:`METHODS`, which :func:`quad2d.simulate` uses.
+Each rule advances a state by one step ``dt``.  The state is a tuple of its six
+components ``(y, z, phi, y_dot, z_dot, phi_dot)``, each a Python float (one
+vehicle: no array overhead) or an array of shape (N,) (a batch), and ``f`` maps
+such a tuple to the tuple of its derivatives, with the input held constant over
+the step (a zero-order hold, as a digital controller applies it).
+:func:`quad2d.simulate` looks the rules up by name in :data:`METHODS`; the
+adaptive reference methods, which delegate to SciPy, are in
+:mod:`quad2d.adaptive`.
+
+Every rule is written once and serves both kinds of component.
 """
 
 from __future__ import annotations
 
-from .dynamics import _rhs
-
-__all__ = ["euler_step", "rk4_step", "METHODS"]
+__all__ = ["euler_step", "semi_implicit_euler_step", "rk4_step", "METHODS", "ORDERS"]
 
 
-def euler_step(x, u, dt, params):
-    """Explicit (forward) Euler: ``x + dt f(x, u)``; first order.
+def euler_step(f, x, dt):
+    """Explicit (forward) Euler, ``x + dt f(x)``: first order.
 
     Parameters
     ----------
-    x : ndarray, shape (..., 6)
+    f : callable
+        ``f(x) -> x_dot``, both tuples of 6 components.
+    x : tuple of 6 floats or (N,) arrays
         State at the start of the step.
-    u : ndarray, shape (..., 2)
-        Input held over the step, N.
     dt : float
         Step, s.
-    params : Params
-        Physical parameters.
 
     Returns
     -------
-    ndarray, shape (..., 6)
+    tuple of 6
         State at the end of the step.
+
+    Examples
+    --------
+    A body falling from rest for 0.1 s (f gives constant acceleration -10):
+
+    >>> f = lambda x: (x[3], x[4], x[5], 0.0, -10.0, 0.0)
+    >>> euler_step(f, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 0.1)
+    (0.0, 0.0, 0.0, 0.0, -1.0, 0.0)
     """
-    return x + dt * _rhs(x, u, params)
+    y, z, p, vy, vz, vp = x
+    k = f(x)
+    return (y + dt * k[0], z + dt * k[1], p + dt * k[2], vy + dt * k[3], vz + dt * k[4], vp + dt * k[5])
 
 
-def rk4_step(x, u, dt, params):
-    """Classical fourth-order Runge-Kutta step; arguments as :func:`euler_step`."""
-    k1 = _rhs(x, u, params)
-    k2 = _rhs(x + (0.5 * dt) * k1, u, params)
-    k3 = _rhs(x + (0.5 * dt) * k2, u, params)
-    k4 = _rhs(x + dt * k3, u, params)
-    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+def semi_implicit_euler_step(f, x, dt):
+    """Semi-implicit (symplectic) Euler: velocities first, then positions with them.
+
+    ``v_new = v + dt a(x)``, then ``q_new = q + dt v_new`` for the positions
+    ``q = (y, z, phi)`` and velocities ``v = (y_dot, z_dot, phi_dot)``.  First
+    order, like forward Euler, but it keeps the energy of oscillations bounded
+    instead of letting it grow.  Arguments as :func:`euler_step`.
+
+    Examples
+    --------
+    >>> f = lambda x: (x[3], x[4], x[5], 0.0, -10.0, 0.0)
+    >>> semi_implicit_euler_step(f, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 0.1)
+    (0.0, -0.1, 0.0, 0.0, -1.0, 0.0)
+    """
+    k = f(x)
+    v = (x[3] + dt * k[3], x[4] + dt * k[4], x[5] + dt * k[5])
+    return (x[0] + dt * v[0], x[1] + dt * v[1], x[2] + dt * v[2]) + v
 
 
-#: Integration rules by name, with their order of accuracy.
+def rk4_step(f, x, dt):
+    """Classical fourth-order Runge-Kutta step; arguments as :func:`euler_step`.
+
+    Examples
+    --------
+    Exact for constant acceleration: after 0.1 s of free fall, z = -g t^2 / 2.
+
+    >>> f = lambda x: (x[3], x[4], x[5], 0.0, -10.0, 0.0)
+    >>> [round(c, 12) for c in rk4_step(f, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 0.1)]
+    [0.0, -0.05, 0.0, 0.0, -1.0, 0.0]
+    """
+    # Written out component by component: for one vehicle these are Python
+    # floats, and loops or generators would cost more than the arithmetic.
+    h = 0.5 * dt
+    y, z, p, vy, vz, vp = x
+    a = f(x)
+    b = f((y + h * a[0], z + h * a[1], p + h * a[2], vy + h * a[3], vz + h * a[4], vp + h * a[5]))
+    c = f((y + h * b[0], z + h * b[1], p + h * b[2], vy + h * b[3], vz + h * b[4], vp + h * b[5]))
+    e = f((y + dt * c[0], z + dt * c[1], p + dt * c[2], vy + dt * c[3], vz + dt * c[4], vp + dt * c[5]))
+    s = dt / 6.0
+    return (
+        y + s * (a[0] + 2.0 * (b[0] + c[0]) + e[0]),
+        z + s * (a[1] + 2.0 * (b[1] + c[1]) + e[1]),
+        p + s * (a[2] + 2.0 * (b[2] + c[2]) + e[2]),
+        vy + s * (a[3] + 2.0 * (b[3] + c[3]) + e[3]),
+        vz + s * (a[4] + 2.0 * (b[4] + c[4]) + e[4]),
+        vp + s * (a[5] + 2.0 * (b[5] + c[5]) + e[5]),
+    )
+
+
+#: Fixed-step integration rules by name.
 METHODS = {
     "euler": euler_step,
+    "semi_implicit_euler": semi_implicit_euler_step,
     "rk4": rk4_step,
 }
+
+#: Order of accuracy of each rule: the global error shrinks like dt**order.
+ORDERS = {"euler": 1, "semi_implicit_euler": 1, "rk4": 4}

@@ -80,8 +80,10 @@ _PARAM_MEANINGS = {
     "g": "gravitational acceleration (gravity points along $-z$)",
     "l": "arm length: distance from C to each rotor",
     "I": "moment of inertia about the $x$ axis through C",
+    "F_max": "largest thrust of each rotor, $0 \\le F_1, F_2 \\le F_{max}$ (none: unlimited)",
+    "drag": "linear drag coefficient: the air pushes on C with $-c_d(\\mathbf{v} - \\mathbf{w})$",
 }
-_PARAM_SYMBOLS = {"m": "m", "g": "g", "l": "l", "I": "I"}
+_PARAM_SYMBOLS = {"m": "m", "g": "g", "l": "l", "I": "I", "F_max": "F_{max}", "drag": "c_d"}
 
 _AFTER_PARAMS = [
     ("C", "(y, z)", "centre of mass of the vehicle; its position is $(y, z)$", "-"),
@@ -93,6 +95,13 @@ _AFTER_PARAMS = [
     ),
     (r"\tau", "tau", r"net torque about C, positive counter-clockwise ($\tau = l\,u_2$)", "N m"),
     (r"\Delta t", "dt", "integration time step", "s"),
+    (r"\mathbf{w}", "wind", "wind: velocity of the air $[w_y, w_z]$", "m/s"),
+    (
+        r"\mathbf{d}",
+        "disturbance",
+        r"external force and torque on the vehicle $[d_y, d_z, d_\phi]$",
+        "N, N, N m",
+    ),
 ]
 
 
@@ -152,7 +161,10 @@ def notation_table(params: Params = Params()) -> str:
     """
     lines = ["| Symbol | Code | Meaning | Unit | Default |", "|---|---|---|---|---|"]
     for r in notation_rows(params):
-        default = "" if r.default is None else f"{r.default:g}"
+        if r.code.startswith("params.") and r.default is None:
+            default = "none"
+        else:
+            default = "" if r.default is None else f"{r.default:g}"
         lines.append(
             f"| ${r.symbol}$ | `{r.code}` | {r.meaning} | {_unit_markdown(r.unit)} | {default} |"
         )

@@ -18,9 +18,33 @@ def test_defaults_are_the_posts_values():
     assert (p.m, p.g, p.l, p.I) == (0.8, 9.81, 0.5, 1e-3)
 
 
-def test_fields_are_exactly_the_four_parameters_with_units():
-    assert [f.name for f in dataclasses.fields(Params)] == FIELDS
-    assert Params.UNITS == {"m": "kg", "g": "m/s^2", "l": "m", "I": "kg m^2"}
+def test_fields_are_the_four_body_parameters_then_the_realism_ones_with_units():
+    assert [f.name for f in dataclasses.fields(Params)] == FIELDS + ["F_max", "drag"]
+    assert Params.UNITS == {
+        "m": "kg", "g": "m/s^2", "l": "m", "I": "kg m^2", "F_max": "N", "drag": "N s/m"
+    }
+
+
+def test_realism_defaults_are_the_posts_idealisation():
+    p = Params()
+    assert p.F_max is None and p.drag == 0.0
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, math.inf, True, "5"])
+def test_F_max_must_be_None_or_finite_positive(value):
+    with pytest.raises(ValueError, match=r"Params\.F_max must be None \(unlimited\) or a finite positive"):
+        Params(F_max=value)
+
+
+@pytest.mark.parametrize("value", [-0.1, math.nan, math.inf, None, "0"])
+def test_drag_must_be_finite_and_not_negative(value):
+    with pytest.raises(ValueError, match=r"Params\.drag must be a finite number >= 0"):
+        Params(drag=value)
+
+
+def test_F_max_and_drag_accept_numbers():
+    p = Params(F_max=np.float32(4), drag=0)
+    assert p.F_max == 4.0 and isinstance(p.F_max, float) and p.drag == 0.0
 
 
 def test_weight_is_m_times_g():

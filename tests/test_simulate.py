@@ -478,7 +478,7 @@ T11 = np.linspace(0.0, 1.0, 11)
         (dict(t=[0.0, math.nan, 1.0]), r"t must be finite"),
         (dict(t=[0.0, 1.0, math.inf]), r"t must be finite"),
         # others
-        (dict(method="RK4"), r"method must be one of \['euler', 'rk4'\], got 'RK4'"),
+        (dict(method="RK4"), r"method must be one of \['euler', 'semi_implicit_euler', 'rk4', 'rk45', 'dop853'\], got 'RK4'"),
         (dict(method="midpoint"), r"method must be one of"),
         (dict(method=None), r"method must be one of"),
         (dict(params={"m": 0.8}), r"params must be a quad2d\.Params"),

@@ -278,7 +278,7 @@ def test_explorer_slider_ranges_bracket_the_weight():
     assert ex.u1_slider.max == pytest.approx(1.5 * P.weight)
     assert ex.u1_slider.value == pytest.approx(P.weight + 0.01)
     assert ex.u2_slider.min < 0 < ex.u2_slider.max
-    assert list(ex.method_dropdown.options) == list(quad2d.METHODS)
+    assert list(ex.method_dropdown.options) == list(quad2d.ALL_METHODS)
 
 
 @pytest.mark.parametrize(

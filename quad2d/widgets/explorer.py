@@ -16,7 +16,7 @@ import ipywidgets
 import numpy as np
 
 from .._checks import as_float_array, check_finite, check_params
-from ..integrators import METHODS
+from ..simulate import ALL_METHODS as METHODS
 from ..params import Params
 from ..simulate import Trajectory, simulate
 from .animation import QuadAnimation
@@ -55,7 +55,7 @@ class Explorer(ipywidgets.VBox):
     duration : float, optional
         Initial simulated time, s (slider range :data:`DURATION_RANGE`).
     method : str, optional
-        Initial integration rule, a key of :data:`quad2d.METHODS`.
+        Initial integration rule, one of :data:`quad2d.ALL_METHODS`.
     stop_below_ground : bool, optional
         Initial state of the "stop below ground" box.
     n : int, optional
