@@ -1,0 +1,210 @@
+"""What every controller shares: input checks, angle wrapping and the rotor limits.
+
+A controller is a callable ``u = policy(t, x)`` that :func:`quad2d.simulate`
+accepts.  :class:`Controller` does the parts that do not depend on the control
+law: it checks ``t`` and ``x``, calls the law's ``_command`` on a state of
+shape (6,) or (N, 6), and passes the result through :func:`allocate` and
+:func:`quad2d.saturate`, so that no rotor is ever asked for a thrust outside
+``[0, params.F_max]``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+from .._checks import as_float_array, check_finite, check_last_axis, check_params
+from ..params import Params
+
+from ..dynamics import saturate
+
+__all__ = ["Controller", "allocate", "wrap_angle", "hover_input"]
+
+_STATE_LABELS = "[y, z, phi, y_dot, z_dot, phi_dot]"
+
+
+def hover_input(params: Params = Params()) -> np.ndarray:
+    """The input that holds the vehicle still and level: ``[m g, 0]``.
+
+    Parameters
+    ----------
+    params : Params, optional
+        Physical parameters.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        ``[u1, u2] = [m g, 0]`` in N: total thrust equal to the weight, no
+        thrust difference.
+
+    Raises
+    ------
+    ValueError
+        If ``params`` is not a :class:`quad2d.Params`.
+
+    Examples
+    --------
+    >>> from quad2d import Params
+    >>> hover_input(Params(m=1.0, g=10.0))
+    array([10.,  0.])
+    """
+    check_params(params)
+    return np.array([params.m * params.g, 0.0])
+
+
+def wrap_angle(phi):
+    """Angle(s) mapped to ``[-pi, pi)``, rad, the same attitude.
+
+    Controllers act on the wrapped angle error, so a vehicle that has turned a
+    full circle counts as level again instead of unwinding the turn.
+
+    Parameters
+    ----------
+    phi : float or ndarray
+        Angle(s), rad.
+
+    Returns
+    -------
+    ndarray
+        ``phi`` plus a whole number of turns, in ``[-pi, pi)``.
+
+    Examples
+    --------
+    >>> float(wrap_angle(2 * np.pi + 0.25))
+    0.25
+    """
+    return np.remainder(np.asarray(phi, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
+
+
+def allocate(u, params: Params = Params()) -> np.ndarray:
+    """Make a command feasible for the rotors, keeping the torque first.
+
+    With ``params.F_max = None`` the command is returned unchanged.  Otherwise
+    each rotor can give ``0 <= F1, F2 <= F_max``, i.e. ``|u2| <= u1 <=
+    2 F_max - |u2|``.  Clipping each rotor on its own (what
+    :func:`quad2d.saturate` does) can eat the thrust difference ``u2`` that
+    keeps the attitude under control.  This allocation gives the attitude
+    priority instead: ``u2`` is first limited to ``|u2| <= F_max`` (the most
+    any pair of thrusts in range can give), then ``u1`` is moved into
+    ``[|u2|, 2 F_max - |u2|]``, so the total thrust gives way and the torque is
+    kept.
+
+    Parameters
+    ----------
+    u : array_like, shape (..., 2)
+        Desired ``[u1, u2] = [F1 + F2, F1 - F2]``, N.
+    params : Params, optional
+        Supplies the per-rotor limit ``F_max``, N.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        A command whose thrusts lie in ``[0, F_max]`` (to rounding), N.
+
+    Raises
+    ------
+    ValueError
+        If ``u`` is not of shape (..., 2) or not finite, or ``params`` is not a
+        :class:`quad2d.Params`.
+
+    Examples
+    --------
+    Rotors limited to 5 N, asked for 9 N in total and a 3 N difference: the
+    difference stays, the total drops to 7 N (F1 = 5 N, F2 = 2 N).
+
+    >>> from quad2d import Params
+    >>> allocate([9.0, 3.0], Params(F_max=5.0))
+    array([7., 3.])
+    """
+    check_params(params)
+    u = as_float_array(u, "u")
+    check_last_axis(u, 2, "u", "[u1, u2] = [F1 + F2, F1 - F2]")
+    check_finite(u, "u")
+    return _allocate(u, params.F_max)
+
+
+def _allocate(u: np.ndarray, F_max) -> np.ndarray:
+    """:func:`allocate` without checks."""
+    if F_max is None:
+        return u
+    u2 = np.clip(u[..., 1], -F_max, F_max)
+    reach = np.abs(u2)
+    u1 = np.clip(u[..., 0], reach, 2.0 * F_max - reach)
+    return np.stack([u1, u2], axis=-1)
+
+
+def check_target(target, name: str = "target") -> np.ndarray:
+    """Return a position ``(y, z)`` (m) as a float array of shape (2,)."""
+    arr = as_float_array(target, name)
+    if arr.shape != (2,):
+        raise ValueError(f"{name} must be a position (y, z) in m, of shape (2,), got shape {arr.shape}")
+    check_finite(arr, name)
+    return arr
+
+
+def positive(value, name: str, unit: str) -> float:
+    """Return ``value`` as a float, or raise unless it is finite and > 0."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if ok:
+        value = float(value)
+        ok = math.isfinite(value) and value > 0.0
+    if not ok:
+        raise ValueError(f"{name} must be a finite positive number ({unit}), got {value!r}")
+    return value
+
+
+class Controller:
+    """Base class of the controllers: a policy ``u = policy(t, x)``.
+
+    Subclasses implement ``_command(t, x)`` for a float state array of shape
+    (..., 6), vectorised over the leading dimensions, returning the desired
+    ``[u1, u2]`` of shape (..., 2).  Calling the controller checks its
+    arguments, then limits the command with :func:`allocate` (attitude first)
+    and :func:`quad2d.saturate`.
+
+    Parameters
+    ----------
+    params : Params
+        Physical parameters the controller is designed for (and the rotor
+        limit ``F_max`` it respects).
+    """
+
+    def __init__(self, params: Params):
+        check_params(params)
+        self.params = params
+
+    def _command(self, t: float, x: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def __call__(self, t, x) -> np.ndarray:
+        """The input for state ``x`` at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : array_like, shape (6,) or (N, 6)
+            State ``[y, z, phi, y_dot, z_dot, phi_dot]`` (m, m, rad, m/s, m/s,
+            rad/s), or one per vehicle.
+
+        Returns
+        -------
+        ndarray, shape (2,) or (N, 2)
+            ``[u1, u2]`` in N, with both rotor thrusts in ``[0, F_max]`` when
+            ``params.F_max`` is set.
+        """
+        t = as_float_array(t, "t")
+        if t.shape != ():
+            raise ValueError(f"t must be a single time in s, got shape {t.shape}")
+        check_finite(t, "t")
+        x = as_float_array(x, "x")
+        if x.shape != (6,) and not (x.ndim == 2 and x.shape[1] == 6):
+            raise ValueError(
+                f"x must have shape (6,) holding {_STATE_LABELS} or (N, 6) for a batch, "
+                f"got shape {x.shape}"
+            )
+        check_finite(x, "x")
+        u = self._command(float(t), x)
+        return saturate(_allocate(u, self.params.F_max), self.params)
