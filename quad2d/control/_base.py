@@ -139,7 +139,9 @@ def check_target(target, name: str = "target") -> np.ndarray:
     """Return a position ``(y, z)`` (m) as a float array of shape (2,)."""
     arr = as_float_array(target, name)
     if arr.shape != (2,):
-        raise ValueError(f"{name} must be a position (y, z) in m, of shape (2,), got shape {arr.shape}")
+        raise ValueError(
+            f"{name} must be a position (y, z) in m, of shape (2,), got shape {arr.shape}"
+        )
     check_finite(arr, name)
     return arr
 

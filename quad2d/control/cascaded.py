@@ -120,7 +120,7 @@ class CascadedPD(Controller):
         zeta_att = positive(zeta_att, "zeta_att", "dimensionless")
         tilt_max = positive(tilt_max, "tilt_max", "rad")
         if not tilt_max < 0.5 * np.pi:
-            raise ValueError(f"tilt_max must be below pi/2 rad (a level-ish body), got {tilt_max!r}")
+            raise ValueError(f"tilt_max must be below pi/2 rad, got {tilt_max!r}")
         self.omega_pos, self.zeta_pos = omega_pos, zeta_pos
         self.omega_att, self.zeta_att = omega_att, zeta_att
         self.tilt_max = tilt_max

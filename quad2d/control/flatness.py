@@ -169,7 +169,9 @@ def _check_derivatives(values, where: str) -> list:
     arrays = [as_float_array(v, name) for v, name in zip(values, _DERIVATIVES)]
     for a, name in zip(arrays, _DERIVATIVES):
         if a.ndim == 0 or a.shape[-1] != 2:
-            raise ValueError(f"the {name} of {where} must have shape (..., 2) ([y, z]), got shape {a.shape}")
+            raise ValueError(
+                f"the {name} of {where} must have shape (..., 2) ([y, z]), got shape {a.shape}"
+            )
         check_finite(a, name)
     try:
         shape = np.broadcast_shapes(*(a.shape for a in arrays))
@@ -332,12 +334,13 @@ class FlatnessTracker(Controller):
         values = _check_derivatives(self.reference(t), f"reference({t:g})")
         if values[0].shape != (2,):
             raise ValueError(
-                f"reference(t) must give arrays of shape (2,) for a single time t, got shape {values[0].shape}"
+                "reference(t) must give arrays of shape (2,) for a single time t, "
+                f"got shape {values[0].shape}"
             )
         return values
 
     def reference_state(self, t):
-        """State ``[y, z, phi, y_dot, z_dot, phi_dot]`` of the reference at time ``t`` (s), shape (6,)."""
+        """State ``[y, z, phi, y_dot, z_dot, phi_dot]`` of the reference at time ``t`` (s), (6,)."""
         return _flat_map(*self._reference_at(float(t)), self.params)[0]
 
     def feedforward(self, t):

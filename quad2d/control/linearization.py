@@ -38,7 +38,9 @@ __all__ = ["linearize", "controllability_matrix"]
 def _point(value, size: int, name: str, labels: str) -> np.ndarray:
     arr = as_float_array(value, name)
     if arr.shape != (size,):
-        raise ValueError(f"{name} must have shape ({size},) holding {labels}, got shape {arr.shape}")
+        raise ValueError(
+            f"{name} must have shape ({size},) holding {labels}, got shape {arr.shape}"
+        )
     check_finite(arr, name)
     return arr
 
@@ -90,7 +92,10 @@ def linearize(params: Params = Params(), x_eq=None, u_eq=None) -> tuple[np.ndarr
     (-9.81, 500.0)
     """
     check_params(params)
-    x_eq = np.zeros(6) if x_eq is None else _point(x_eq, 6, "x_eq", "[y, z, phi, y_dot, z_dot, phi_dot]")
+    if x_eq is None:
+        x_eq = np.zeros(6)
+    else:
+        x_eq = _point(x_eq, 6, "x_eq", "[y, z, phi, y_dot, z_dot, phi_dot]")
     u_eq = hover_input(params) if u_eq is None else _point(u_eq, 2, "u_eq", "[u1, u2] in N")
     m = params.m
     phi = x_eq[2]

@@ -70,16 +70,23 @@ def _weight(value, n: int, name: str, definite: bool) -> np.ndarray:
     if arr.shape == (n,):
         arr = np.diag(arr)
     if arr.shape != (n, n):
-        raise ValueError(f"{name} must be an ({n}, {n}) matrix or its diagonal of shape ({n},), got shape {arr.shape}")
+        raise ValueError(
+            f"{name} must be an ({n}, {n}) matrix or its diagonal of shape ({n},), "
+            f"got shape {arr.shape}"
+        )
     check_finite(arr, name)
     if not np.allclose(arr, arr.T, rtol=1e-12, atol=0.0):
         raise ValueError(f"{name} must be symmetric")
     smallest = float(np.linalg.eigvalsh(arr).min())
     scale = float(np.abs(arr).max())
     if definite and not smallest > 1e-12 * scale:
-        raise ValueError(f"{name} must be positive definite, its smallest eigenvalue is {smallest:.3g}")
+        raise ValueError(
+            f"{name} must be positive definite, its least eigenvalue is {smallest:.3g}"
+        )
     if not definite and smallest < -1e-12 * scale:
-        raise ValueError(f"{name} must be positive semi-definite, its smallest eigenvalue is {smallest:.3g}")
+        raise ValueError(
+            f"{name} must be positive semi-definite, its least eigenvalue is {smallest:.3g}"
+        )
     return arr
 
 
@@ -194,7 +201,7 @@ class LQR(Controller):
         self.u_hover = hover_input(params)
 
     def riccati_residual(self) -> np.ndarray:
-        """``A^T P + P A - P B R^-1 B^T P + Q`` for this controller's matrices (see :func:`riccati_residual`)."""
+        """``A^T P + P A - P B R^-1 B^T P + Q`` for this controller (:func:`riccati_residual`)."""
         return riccati_residual(self.A, self.B, self.Q, self.R, self.P)
 
     def closed_loop(self) -> np.ndarray:

@@ -15,9 +15,13 @@ __all__ = ["position_error", "settling_time", "rms"]
 
 def _single(traj) -> Trajectory:
     if not isinstance(traj, Trajectory):
-        raise ValueError(f"traj must be a quad2d.Trajectory (from quad2d.simulate), got {type(traj).__name__}")
+        raise ValueError(
+            f"traj must be a quad2d.Trajectory (from quad2d.simulate), got {type(traj).__name__}"
+        )
     if traj.x.ndim != 2 or len(traj.t) == 0:
-        raise ValueError(f"traj must be a non-empty run of one vehicle, x of shape (n, 6), got {traj.x.shape}")
+        raise ValueError(
+            f"traj must be a non-empty run of one vehicle, x of shape (n, 6), got {traj.x.shape}"
+        )
     return traj
 
 
@@ -57,7 +61,8 @@ def position_error(traj, reference) -> np.ndarray:
         target = np.asarray(reference(traj.t)[0], dtype=float)
         if target.shape != (len(traj.t), 2):
             raise ValueError(
-                f"reference(traj.t)[0] must have shape (n, 2) = {(len(traj.t), 2)}, got {target.shape}"
+                f"reference(traj.t)[0] must have shape (n, 2) = {(len(traj.t), 2)}, "
+                f"got {target.shape}"
             )
     else:
         target = check_target(reference, "reference")
@@ -110,6 +115,21 @@ def settling_time(traj, target, tolerance: float = 0.01) -> float:
 
 def rms(values) -> float:
     """Root mean square of an array: ``sqrt(mean(values^2))``.
+
+    Parameters
+    ----------
+    values : array_like
+        Numbers (e.g. position errors, m), at least one.
+
+    Returns
+    -------
+    float
+        The root mean square, in the unit of ``values``.
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is empty.
 
     Examples
     --------
