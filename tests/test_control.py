@@ -120,6 +120,19 @@ def test_linearize_anywhere_matches_finite_differences(x, u, drag):
     np.testing.assert_allclose(B, B_num, rtol=1e-6, atol=1e-6)
 
 
+def test_linearize_equals_the_sympy_jacobians():
+    from quad2d.symbolic import parameter_values, state_space
+
+    x, u, f = state_space()
+    point = {**dict(zip(x, [0.4, 1.0, 0.3, 0.2, -0.1, 0.5])), **dict(zip(u, [9.0, 0.2]))}
+    values = {**parameter_values(P), **point}
+    A_sym = np.array(f.jacobian(x).subs(values).evalf(), dtype=float)
+    B_sym = np.array(f.jacobian(u).subs(values).evalf(), dtype=float)
+    A, B = linearize(P, [0.4, 1.0, 0.3, 0.2, -0.1, 0.5], [9.0, 0.2])
+    np.testing.assert_allclose(A, A_sym, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(B, B_sym, rtol=1e-14, atol=1e-14)
+
+
 def test_linearize_rejects_bad_points():
     with pytest.raises(ValueError, match="x_eq must have shape"):
         linearize(P, x_eq=np.zeros(5))
