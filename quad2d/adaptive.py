@@ -13,13 +13,15 @@ import numpy as np
 
 from .dynamics import _rhs
 
-__all__ = ["ADAPTIVE", "DEFAULT_RTOL", "DEFAULT_ATOL", "solve_interval", "solve_grid"]
+__all__ = ["ADAPTIVE", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_RTOL", "solve_interval", "solve_grid"]
 
 #: simulate's method name -> solve_ivp's.
 ADAPTIVE = {"rk45": "RK45", "dop853": "DOP853"}
 #: Default tolerances: tight, since these methods serve as references.
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
+#: Smallest rtol accepted: SciPy raises anything below 100 machine epsilons to it (with a warning).
+MIN_RTOL = 100 * np.finfo(float).eps
 
 
 def _fun(shape, u, params, d, w):

@@ -9,7 +9,7 @@ from typing import Callable, Optional, Union
 import numpy as np
 
 from ._checks import as_float_array, check_finite, check_params
-from .adaptive import ADAPTIVE, DEFAULT_ATOL, DEFAULT_RTOL, solve_grid, solve_interval
+from .adaptive import ADAPTIVE, DEFAULT_ATOL, DEFAULT_RTOL, MIN_RTOL, solve_grid, solve_interval
 from .contact import Event, apply_ground
 from .dynamics import _field, _saturate, _scalar_field, thrusts_from_inputs
 from .integrators import METHODS
@@ -259,8 +259,9 @@ def simulate(
         Air velocity ``[w_y, w_z]`` (m/s), shape (2,) or (N, 2), or a callable
         ``w(t)``; it acts through the drag ``params.drag``.
     rtol, atol : float, optional
-        Tolerances of the adaptive methods (defaults 1e-10 and 1e-12); only
-        for ``"rk45"`` and ``"dop853"``.
+        Tolerances of the adaptive methods (defaults 1e-10 and 1e-12; rtol at
+        least 100 machine epsilons, about 2.2e-14); only for ``"rk45"`` and
+        ``"dop853"``.
 
     Returns
     -------
@@ -296,9 +297,11 @@ def simulate(
     if adaptive:
         rtol = DEFAULT_RTOL if rtol is None else rtol
         atol = DEFAULT_ATOL if atol is None else atol
-        for name, tol in (("rtol", rtol), ("atol", atol)):
-            if not (isinstance(tol, (int, float, np.floating)) and math.isfinite(tol) and tol > 0):
-                raise ValueError(f"{name} must be a finite positive number, got {tol!r}")
+        for name, tol, low in (("rtol", rtol, MIN_RTOL), ("atol", atol, 0.0)):
+            real = isinstance(tol, (int, float, np.integer, np.floating)) and not isinstance(tol, bool)
+            if not (real and math.isfinite(tol) and tol > 0.0 and tol >= low):
+                floor = f" >= {low:.3g} (SciPy's floor, 100 machine epsilons)" if low else ""
+                raise ValueError(f"{name} must be a finite positive number{floor}, got {tol!r}")
     t = _check_time_grid(t)
     x0 = as_float_array(x0, "x0")
     if x0.shape != (6,) and not (x0.ndim == 2 and x0.shape[1] == 6 and x0.shape[0] > 0):
