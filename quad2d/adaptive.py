@@ -13,7 +13,9 @@ import numpy as np
 
 from .dynamics import _rhs
 
-__all__ = ["ADAPTIVE", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_RTOL", "solve_interval", "solve_grid"]
+__all__ = [
+    "ADAPTIVE", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_RTOL", "NonFiniteRate", "solve_interval", "solve_grid",
+]
 
 #: simulate's method name -> solve_ivp's.
 ADAPTIVE = {"rk45": "RK45", "dop853": "DOP853"}
@@ -24,9 +26,25 @@ DEFAULT_ATOL = 1e-12
 MIN_RTOL = 100 * np.finfo(float).eps
 
 
+class NonFiniteRate(ArithmeticError):
+    """f(x, u) became infinite or NaN at solver time ``t`` (s): the run blew up.
+
+    :func:`quad2d.simulate` turns it into a
+    :class:`~quad2d.NonFiniteStateError` naming the step, as for the fixed-step
+    methods; without it the solver would shrink its step until it gave up.
+    """
+
+    def __init__(self, t: float):
+        self.t = t
+        super().__init__(f"f(x, u) is not finite at t = {t:.6g} s")
+
+
 def _fun(shape, u, params, d, w):
-    def f(_t, flat):
-        return _rhs(flat.reshape(shape), u, params, d, w).ravel()
+    def f(t, flat):
+        xdot = _rhs(flat.reshape(shape), u, params, d, w).ravel()
+        if not np.isfinite(xdot).all():
+            raise NonFiniteRate(float(t))
+        return xdot
 
     return f
 
@@ -71,6 +89,11 @@ def solve_interval(x, u, params, d, w, t0, t1, method, rtol, atol):
     Returns
     -------
     ndarray, the shape of x
+
+    Raises
+    ------
+    NonFiniteRate
+        If f(x, u) becomes infinite or NaN on the way.
     """
     return _solve(x, u, params, d, w, (t0, t1), [t1], method, rtol, atol)[-1]
 

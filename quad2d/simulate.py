@@ -9,7 +9,7 @@ from typing import Callable, Optional, Union
 import numpy as np
 
 from ._checks import as_float_array, check_finite, check_params
-from .adaptive import ADAPTIVE, DEFAULT_ATOL, DEFAULT_RTOL, MIN_RTOL, solve_grid, solve_interval
+from .adaptive import ADAPTIVE, DEFAULT_ATOL, DEFAULT_RTOL, MIN_RTOL, NonFiniteRate, solve_grid, solve_interval
 from .contact import Event, apply_ground
 from .dynamics import _field, _saturate, _scalar_field, thrusts_from_inputs
 from .integrators import METHODS
@@ -343,8 +343,12 @@ def simulate(
     if adaptive and not (policy or d_fun or w_fun or ground or stop_below_ground) and (
         np.all(table == table[0])
     ):
-        with np.errstate(over="ignore", invalid="ignore"):
-            states = solve_grid(x0, table[0], params, d_const, w_const, t[keep], method, rtol, atol)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                states = solve_grid(x0, table[0], params, d_const, w_const, t[keep], method, rtol, atol)
+        except NonFiniteRate as exc:  # name the step of the grid the solver was in
+            i = min(max(int(np.searchsorted(t, exc.t, side="right")) - 1, 0), n - 2)
+            raise NonFiniteStateError(i, float(t[i]), method) from None
         bad = ~np.isfinite(states.reshape(keep.size, -1)).all(axis=1)
         if bad.any():
             k = int(np.argmax(bad))
@@ -410,8 +414,11 @@ def simulate(
                 ua = np.asarray(ui_arr, dtype=float)
                 da = None if di is None else np.stack(np.broadcast_arrays(*di), axis=-1)
                 wa = None if wi is None else np.stack(np.broadcast_arrays(*wi), axis=-1)
-                x_new = _components(
-                    solve_interval(xa, ua, params, da, wa, ti, t_next, method, rtol, atol), single)
+                try:
+                    x_new = _components(
+                        solve_interval(xa, ua, params, da, wa, ti, t_next, method, rtol, atol), single)
+                except NonFiniteRate:
+                    raise NonFiniteStateError(i, ti, method) from None
             else:
                 if ui is not prev_ui or di is not prev_di or wi is not prev_wi:
                     f = field(ui, params, di, wi)
