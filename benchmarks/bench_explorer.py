@@ -1,4 +1,4 @@
-"""Time one Explorer update (1000 steps) against a matplotlib to_jshtml animation.
+"""Time one Explorer update (1000 samples) against a matplotlib to_jshtml animation.
 
 Run from the repository root::
 
@@ -6,7 +6,10 @@ Run from the repository root::
 
 It prints a table and exits with status 1 if the Python side of one explorer
 update (re-simulation, payload, trait update and the JSON encoding a kernel
-would do before sending) takes more than the 50 ms target.
+would do before sending) takes more than the 50 ms target.  For comparison it
+times ``matplotlib.animation.FuncAnimation(...).to_jshtml()`` of the same
+trajectory (the RK4 explorer's last run), the usual way to put an animation in
+a static page, and the size of what each sends to the page.
 """
 
 from __future__ import annotations
@@ -20,10 +23,11 @@ import time
 import numpy as np
 
 import quad2d
+from benchlib import Result, Target, standalone
 from quad2d.widgets import Explorer, animate
 
 TARGET_S = 0.050  # s, Python side of one explorer update
-N_STEPS = 1000
+N_STEPS = 1000  # samples of the explorer's time grid
 
 
 def _encode_like_a_kernel(widget):
@@ -37,8 +41,8 @@ def _encode_like_a_kernel(widget):
     return sizes
 
 
-def time_explorer(method: str, repeats: int) -> tuple[float, int]:
-    """Median time of Explorer.update() and the size of its last message, bytes."""
+def time_explorer(method: str, repeats: int) -> tuple[float, int, quad2d.Trajectory]:
+    """Median time of Explorer.update(), the size of its last message (bytes) and its last run."""
     params = quad2d.Params()
     ex = Explorer(params=params, method=method, n=N_STEPS, u1=params.weight + 0.5, u2=5e-5,
                   stop_below_ground=False)
@@ -51,7 +55,7 @@ def time_explorer(method: str, repeats: int) -> tuple[float, int]:
         t0 = time.perf_counter()
         ex.update()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times[3:]), sizes[-1]
+    return statistics.median(times[3:]), sizes[-1], ex.trajectory
 
 
 def time_to_jshtml(traj, frames: int = 100) -> tuple[float, int]:
@@ -90,41 +94,50 @@ def time_to_jshtml(traj, frames: int = 100) -> tuple[float, int]:
     return elapsed, len(html.encode("utf-8"))
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=20, help="timed runs per method")
-    parser.add_argument("--frames", type=int, default=100, help="frames of the matplotlib animation")
-    args = parser.parse_args(argv)
-
+def measure(repeats: int = 20, frames: int = 100) -> list:
     params = quad2d.Params()
     t = np.linspace(0, 15, N_STEPS)
-    traj = quad2d.simulate(np.zeros(6), [params.weight + 0.5, 5e-5], t, stop_below_ground=True)
     climb = quad2d.simulate(np.zeros(6), [params.weight + 0.01, 0.0], t)
     state_bytes = len(json.dumps(animate(climb).get_state()).encode("utf-8"))
     data_bytes = len(json.dumps(animate(climb).trajectory).encode("utf-8"))
 
     rows = []
-    ok = True
+    update = {}
     for method in quad2d.METHODS:
-        median, msg_bytes = time_explorer(method, args.repeats)
-        passed = median <= TARGET_S
-        ok &= passed
-        rows.append((f"Explorer.update(), {method}, {N_STEPS} steps (median of {args.repeats})",
-                     f"{1e3 * median:.1f} ms", f"{msg_bytes / 1024:.1f} KB message",
-                     "ok" if passed else f"over {1e3 * TARGET_S:.0f} ms"))
-    rows.append((f"widget state, one {N_STEPS}-step run (trajectory alone {data_bytes / 1024:.1f} KB)",
-                 "", f"{state_bytes / 1024:.1f} KB", ""))
-    jt, jsize = time_to_jshtml(traj, args.frames)
-    rows.append((f"matplotlib FuncAnimation.to_jshtml(), {args.frames} frames", f"{jt:.2f} s",
-                 f"{jsize / 1024:.0f} KB", "for comparison"))
+        median, msg_bytes, traj = time_explorer(method, repeats)
+        update[method] = (median, traj)
+        rows.append(Result(
+            id=f"explorer_update_{method}",
+            name=f"Explorer.update(), {method}, {N_STEPS} samples",
+            value=1e3 * median, unit="ms",
+            target=Target("value", "<=", 1e3 * TARGET_S),
+            ratio=median / TARGET_S, ratio_of="value / limit",
+            details={"statistic": f"median of {repeats}", "message_kB": msg_bytes / 1e3},
+        ))
+    rows.append(Result(
+        id="widget_state_size",
+        name=f"widget state of one {N_STEPS}-sample run",
+        value=state_bytes / 1e3, unit="KB",
+        details={"trajectory_kB": data_bytes / 1e3},
+    ))
+    rk4_median, rk4_traj = update["rk4"]
+    jt, jsize = time_to_jshtml(rk4_traj, frames)
+    rows.append(Result(
+        id="to_jshtml",
+        name=f"matplotlib FuncAnimation.to_jshtml(), {frames} frames of the same run",
+        value=jt, unit="s",
+        ratio=jt / rk4_median, ratio_of="to_jshtml / Explorer.update() (rk4)",
+        details={"frames": frames, "html_kB": jsize / 1e3},
+    ))
+    return rows
 
-    widths = [max(len(r[i]) for r in rows) for i in range(4)]
-    for r in rows:
-        print("  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))))
-    if not ok:
-        print(f"FAILED: an explorer update took longer than {1e3 * TARGET_S:.0f} ms", file=sys.stderr)
-        return 1
-    return 0
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=20, help="timed runs per method")
+    parser.add_argument("--frames", type=int, default=100, help="frames of the matplotlib animation")
+    args = parser.parse_args(argv)
+    return standalone(measure(args.repeats, args.frames))
 
 
 if __name__ == "__main__":
