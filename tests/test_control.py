@@ -609,3 +609,14 @@ def test_importing_the_controllers_does_not_import_scipy():
     root = Path(quad2d.__file__).resolve().parents[1]
     env = dict(os.environ, PYTHONPATH=str(root))
     subprocess.run([sys.executable, "-c", code], check=True, env=env)
+
+
+def test_cascaded_pd_tilt_limit_does_not_turn_sideways_demand_into_climb():
+    """A far sideways target saturates the tilt; the vehicle must not shoot upwards."""
+    p = Params()
+    ctrl = CascadedPD(p, target=(20.0, 2.0))
+    t = np.arange(0.0, 3.0, 0.002)
+    traj = simulate(np.array([0.0, 2.0, 0, 0, 0, 0]), ctrl, t, p, method="rk4")
+    assert np.max(np.abs(traj.phi)) <= ctrl.tilt_max + 0.05
+    assert np.max(traj.z) < 2.5  # holds its height (within half a metre) while it travels
+    assert traj.y[-1] > 5.0

@@ -141,7 +141,8 @@ class CascadedPD(Controller):
         Returns
         -------
         f_y, f_z : ndarray, shape (...)
-            Desired thrust per unit mass along y and z, m/s^2.
+            Desired thrust per unit mass along y and z, m/s^2 (f_y reduced to
+            what the tilt limit allows: ``f_y = -f_z tan(phi_des)``).
         phi_des : ndarray, shape (...)
             Desired body angle, rad, within ``[-tilt_max, tilt_max]``.
         """
@@ -151,6 +152,9 @@ class CascadedPD(Controller):
         f_y = self.kp_y * (self.target[0] - y) - self.kd_y * y_dot
         f_z = np.maximum(g + self.kp_z * (self.target[1] - z) - self.kd_z * z_dot, MIN_LIFT * g)
         phi_des = np.clip(np.arctan2(-f_y, f_z), -self.tilt_max, self.tilt_max)
+        # When the tilt limit binds, ask only for the sideways push that tilt can
+        # give; the full f_y would otherwise turn into extra vertical thrust.
+        f_y = -f_z * np.tan(phi_des)
         return f_y, f_z, phi_des
 
     def _command(self, t, x):
