@@ -98,6 +98,8 @@ def solve_interval(x, u, params, d, w, t0, t1, method, rtol, atol):
     return _solve(x, u, params, d, w, (t0, t1), [t1], method, rtol, atol)[-1]
 
 
-def solve_grid(x0, u, params, d, w, t, method, rtol, atol):
-    """States at all times ``t`` (shape (n,)) for a constant input: one solve."""
-    return _solve(x0, u, params, d, w, (t[0], t[-1]), t, method, rtol, atol)
+def solve_grid(x0, u, params, d, w, t0, t_eval, method, rtol, atol):
+    """States at the times ``t_eval`` (shape (k,), all >= t0) from ``x0`` at
+    ``t0``, for a constant input: one solve.  ``t_eval`` may skip samples
+    (``simulate``'s ``record``); the solve still starts at ``t0``."""
+    return _solve(x0, u, params, d, w, (t0, t_eval[-1]), t_eval, method, rtol, atol)

@@ -345,7 +345,7 @@ def simulate(
     ):
         try:
             with np.errstate(over="ignore", invalid="ignore"):
-                states = solve_grid(x0, table[0], params, d_const, w_const, t[keep], method, rtol, atol)
+                states = solve_grid(x0, table[0], params, d_const, w_const, t[0], t[keep], method, rtol, atol)
         except NonFiniteRate as exc:  # name the step of the grid the solver was in
             i = min(max(int(np.searchsorted(t, exc.t, side="right")) - 1, 0), n - 2)
             raise NonFiniteStateError(i, float(t[i]), method) from None
