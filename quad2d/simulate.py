@@ -244,7 +244,8 @@ def simulate(
         If True, end the run at the first sample whose height is below
         ``-GROUND_EPS``, dropping that sample and everything after it from
         ``t``, ``x`` and ``u`` (the post's crash rule), and set
-        ``event="ground"``.  Single trajectories only.
+        ``event="ground"``.  Every ``record`` mode keeps the last sample above
+        ground.  Single trajectories only.
     record : "all", "final" or int, optional
         Which samples to keep: all of them (default), only the final one, or
         every k-th one (always with the first and the last).  Memory then grows
@@ -379,13 +380,11 @@ def simulate(
     prev_ui = prev_di = prev_wi = f = None
     r = 0  # next slot of the record
     end = keep.size
+    if stop_below_ground and x0[1] < -GROUND_EPS:  # starts below ground: nothing to keep
+        event, end, n = "ground", 0, 0
     with np.errstate(over="ignore", invalid="ignore"):
         for i in range(n):
             ti = float(t[i])
-            if stop_below_ground and x[1] < -GROUND_EPS:
-                event = "ground"
-                end = r
-                break
             if policy is not None or d_fun is not None:
                 x_arr = np.array(x) if single else np.stack(x, axis=-1)
             if policy is not None:
@@ -429,6 +428,16 @@ def simulate(
                     raise NonFiniteStateError(i, ti, method) from None
             if not _finite(x_new, single):
                 raise NonFiniteStateError(i, ti, method)
+            if stop_below_ground and x_new[1] < -GROUND_EPS:
+                # sample i is the last above ground: every record mode keeps it
+                event = "ground"
+                if r == 0 or keep[r - 1] != i:
+                    keep = np.append(keep[:r], i)
+                    x_rec[r] = x
+                    u_rec[r] = ui_arr
+                    r += 1
+                end = r
+                break
             if ground:
                 x_new, on_ground = apply_ground(x, x_new, on_ground, ti, t_next, events)
             x = x_new
