@@ -118,8 +118,12 @@ def _check_time_grid(t) -> np.ndarray:
     return t
 
 
-def _input_table(u, n: int, batch: tuple) -> np.ndarray:
-    """Validate a non-callable u and return it as an (n, *batch, 2) view."""
+def _input_table(u, n: int, batch: tuple, F_max) -> tuple[np.ndarray, bool]:
+    """Validate a non-callable u, limit it to the rotors (``F_max``) and return
+    it as an (n, *batch, 2) view, with whether it is the same at every step.
+
+    The limits are applied before broadcasting, so a constant input or a table
+    shared by a batch never grows to one input per step and vehicle."""
     u = as_float_array(u, "u")
     shapes = [(2,), (n, 2)] + ([(n, *batch, 2)] if batch else [])
     if u.shape not in shapes:
@@ -130,11 +134,13 @@ def _input_table(u, n: int, batch: tuple) -> np.ndarray:
             + f", or a callable policy(t, x); got shape {u.shape}"
         )
     check_finite(u, "u")
+    u = _saturate(u, F_max)
     if u.shape == (2,):
         u = u[None]
     if batch and u.ndim == 2:
         u = u[:, None, :]
-    return np.broadcast_to(u, (n, *batch, 2))
+    constant = u.shape[0] == 1 or bool(np.all(u == u[0]))
+    return np.broadcast_to(u, (n, *batch, 2)), constant
 
 
 def _returned(value, who: str, noun: str, size: int, labels: str, t: float, batch: tuple) -> np.ndarray:
@@ -328,7 +334,7 @@ def simulate(
 
     # Inputs: a callable is asked at every sample, a table is saturated once.
     policy = u if callable(u) else None
-    table = None if policy else _saturate(_input_table(u, n, batch), F_max)
+    table, constant_u = (None, False) if policy else _input_table(u, n, batch, F_max)
     d_fun = disturbance if callable(disturbance) else None
     d_const = None if (d_fun or disturbance is None) else _constant(
         disturbance, "disturbance", 3, "[d_y, d_z, d_phi] in N, N, N m", batch)
@@ -341,9 +347,7 @@ def simulate(
     event = None
 
     # One solve over the whole grid when nothing changes between samples.
-    if adaptive and not (policy or d_fun or w_fun or ground or stop_below_ground) and (
-        np.all(table == table[0])
-    ):
+    if adaptive and constant_u and not (d_fun or w_fun or ground or stop_below_ground):
         try:
             with np.errstate(over="ignore", invalid="ignore"):
                 states = solve_grid(x0, table[0], params, d_const, w_const, t[0], t[keep], method, rtol, atol)
@@ -374,7 +378,6 @@ def simulate(
     if ground and single:
         on_ground = bool(on_ground)
     # A constant input builds the vector field once; otherwise once per step.
-    constant_u = policy is None and bool(np.all(table == table[0]))
     if constant_u:
         ui = tuple(table_rows[0]) if single else as_tuple(table[0])
     prev_ui = prev_di = prev_wi = f = None
