@@ -25,9 +25,10 @@ from benchlib import Result, Target, best_time, standalone
 
 MIN_RATIO = 0.9
 DT = 15 / 999  # s, the post's step
-# Vehicles and steps per size: about 1e6 to 1e7 drone-steps each, so that the
-# largest batch takes seconds, not minutes, on a shared machine.
-SIZES = ((1_000, 1_000), (10_000, 1_000), (100_000, 100))
+# Vehicles, steps and timed runs of each side per size: about 1e6 to 1e7
+# drone-steps a run, so that the largest batch takes seconds, not minutes; more
+# runs of the short ones, so that their best is not spoilt by other programs.
+SIZES = ((1_000, 1_000, 12), (10_000, 1_000, 5), (100_000, 100, 5))
 
 
 def reference_field(X, u, params):
@@ -66,11 +67,13 @@ def initial_states(N: int, seed: int = 0) -> np.ndarray:
     return X0
 
 
-def measure(repeats: int = 5) -> list:
+def measure(repeats=None) -> list:
+    """One row per batch size; ``repeats`` overrides the timed runs per side of SIZES."""
     params = quad2d.Params()
     u = np.array([params.weight + 0.5, 5e-5])  # [u1, u2], N
     results = []
-    for N, steps in SIZES:
+    for N, steps, runs in SIZES:
+        runs = runs if repeats is None else repeats
         t = DT * np.arange(steps + 1)
         X0 = initial_states(N)
         # Same answer first (else the timing compares different work).
@@ -81,7 +84,7 @@ def measure(repeats: int = 5) -> list:
             raise AssertionError(f"quad2d and the reference RK4 disagree by {err} for N = {N}")
         # Interleave the two, so both see the same load on a shared machine.
         best_q = best_r = float("inf")
-        for _ in range(repeats):
+        for _ in range(runs):
             best_q = min(best_q, best_time(
                 lambda: quad2d.simulate(X0, u, t, params, method="rk4", record="final"), 1))
             best_r = min(best_r, best_time(lambda: reference_rk4(X0, u, t, params), 1))
@@ -92,7 +95,7 @@ def measure(repeats: int = 5) -> list:
             value=rate_q, unit="drone-steps/s",
             target=Target("ratio", ">=", MIN_RATIO),
             ratio=rate_q / rate_r, ratio_of="quad2d / reference",
-            details={"N": N, "steps": steps, "repeats": repeats, "best_time_s": best_q,
+            details={"N": N, "steps": steps, "repeats": runs, "best_time_s": best_q,
                      "reference_rate": rate_r, "reference_best_time_s": best_r,
                      "max_abs_difference": err},
         ))
@@ -101,7 +104,7 @@ def measure(repeats: int = 5) -> list:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5, help="timed runs of each side (best kept)")
+    parser.add_argument("--repeats", type=int, help="timed runs of each side, best kept (default: per size)")
     args = parser.parse_args(argv)
     return standalone(measure(args.repeats))
 

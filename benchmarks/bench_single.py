@@ -47,7 +47,7 @@ def post_style_euler(params, n_samples: int = N_SAMPLES) -> np.ndarray:
     return x
 
 
-def measure(repeats: int = 20) -> list:
+def measure(repeats: int = 100) -> list:
     params = quad2d.Params()
     t = np.linspace(0.0, 15.0, N_SAMPLES)
     u = [params.weight + 0.01, 0.0]
@@ -74,7 +74,7 @@ def measure(repeats: int = 20) -> list:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=20, help="timed runs of each side (best kept)")
+    parser.add_argument("--repeats", type=int, default=100, help="timed runs of each side (best kept)")
     args = parser.parse_args(argv)
     return standalone(measure(args.repeats))
 
