@@ -233,9 +233,13 @@ def _saturate(u: np.ndarray, F_max) -> np.ndarray:
     """:func:`saturate` without checks, for (..., 2) float arrays."""
     if F_max is None:
         return u
-    F1 = np.clip(0.5 * (u[..., 0] + u[..., 1]), 0.0, F_max)
-    F2 = np.clip(0.5 * (u[..., 0] - u[..., 1]), 0.0, F_max)
-    return np.stack([F1 + F2, F1 - F2], axis=-1)
+    F1 = 0.5 * (u[..., 0] + u[..., 1])
+    F2 = 0.5 * (u[..., 0] - u[..., 1])
+    G1, G2 = np.clip(F1, 0.0, F_max), np.clip(F2, 0.0, F_max)
+    # An input both rotors can give is returned as it is: recombining
+    # G1 + G2, G1 - G2 would round it in the last bit.
+    inside = (G1 == F1) & (G2 == F2)
+    return np.where(inside[..., None], u, np.stack([G1 + G2, G1 - G2], axis=-1))
 
 
 def saturate(u, params: Params = _DEFAULT) -> np.ndarray:
@@ -244,7 +248,8 @@ def saturate(u, params: Params = _DEFAULT) -> np.ndarray:
     The limits act on each rotor, not on u: the commanded thrusts
     ``F1 = (u1 + u2) / 2`` and ``F2 = (u1 - u2) / 2`` are each clipped to
     ``[0, params.F_max]`` and recombined.  With ``params.F_max = None`` (unlimited,
-    the default) u is returned unchanged, negative thrusts included.
+    the default) u is returned unchanged, negative thrusts included; so is, bit
+    for bit, a u whose two thrusts are both within the limits already.
 
     Parameters
     ----------
