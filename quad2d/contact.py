@@ -5,7 +5,8 @@ by :func:`quad2d.simulate` with ``ground=True``:
 
 * when a step would leave C below the ground (or on it, moving down), C is put
   back on the ground with no vertical velocity, and friction stops it
-  sliding (``y_dot = 0``); the attitude is left free;
+  sliding (``y_dot = 0``; a vehicle that was already resting keeps its ``y``,
+  even when tilted); the attitude is left free;
 * a vehicle resting on the ground with thrust below its weight therefore stays
   put, and it takes off as soon as the thrust's vertical part exceeds its weight;
 * each arrival on the ground is a ``"touchdown"`` :class:`Event` with the time
@@ -78,7 +79,9 @@ def apply_ground(x_old, x_new, on_ground, t0, t1, events):
     if isinstance(z, float):
         contact = z < 0.0 or (z <= 0.0 and z_dot < 0.0)
         if contact:
-            if not on_ground:
+            if on_ground:  # resting: friction holds it where it was
+                y = x_old[0]
+            else:
                 tc, speed = _touchdown_time_speed(x_old, x_new, t0, t1)
                 events.append(Event("touchdown", tc, speed))
             return (y, 0.0, phi, 0.0, 0.0, phi_dot), True
@@ -95,6 +98,7 @@ def apply_ground(x_old, x_new, on_ground, t0, t1, events):
     for k in np.flatnonzero(on_ground & ~contact & (z > 0.0)):
         events.append(Event("takeoff", t1, 0.0, int(k)))
     if contact.any():
+        y = np.where(contact & on_ground, x_old[0], y)
         z = np.where(contact, 0.0, z)
         y_dot = np.where(contact, 0.0, y_dot)
         z_dot = np.where(contact, 0.0, z_dot)
