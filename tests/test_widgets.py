@@ -12,7 +12,14 @@ pytest.importorskip("ipywidgets")
 
 import quad2d  # noqa: E402
 from quad2d.widgets import Explorer, QuadAnimation, animate  # noqa: E402
-from quad2d.widgets.animation import AUTO_FIT_EXTENT, trajectory_payload  # noqa: E402
+from quad2d.widgets.animation import (  # noqa: E402
+    AUTO_FIT_EXTENT,
+    BAND_PERCENTILES,
+    MAX_FRAMES,
+    MAX_VEHICLES,
+    trajectory_payload,
+    unpack,
+)
 
 P = quad2d.Params()
 T = np.linspace(0, 15, 1000)
@@ -93,6 +100,191 @@ def test_widget_state_is_small(climb, flip):
         assert len(data) / (6 * len(traj)) < 9.5
 
 
+# ------------------------------------------------------------------ batch
+
+
+@pytest.fixture(scope="module")
+def tilted_cloud():
+    """Scenario B for 1000 vehicles whose initial tilt and velocity are uncertain (vehicle 0 nominal)."""
+    rng = np.random.default_rng(7)
+    x0 = np.zeros((1000, 6))
+    x0[1:, 2] = rng.normal(0.0, 0.02, 999)  # phi, rad
+    x0[1:, 3:5] = rng.normal(0.0, 0.1, (999, 2))  # y_dot, z_dot, m/s
+    return quad2d.simulate(x0, [P.weight + 0.5, 5e-5], T, method="rk4")
+
+
+@pytest.fixture(scope="module")
+def hover_cloud():
+    """300 vehicles at hover thrust, 1 m up, with small initial tilts: they drift apart sideways."""
+    rng = np.random.default_rng(3)
+    x0 = np.zeros((300, 6))
+    x0[:, 1] = 1.0
+    x0[:, 2] = rng.normal(0.0, 0.01, 300)
+    return quad2d.simulate(x0, [P.weight, 0.0], np.linspace(0, 5, 500), method="rk4")
+
+
+def _frames(n, max_frames):
+    return np.unique(np.round(np.linspace(0, n - 1, max_frames)).astype(int))
+
+
+def test_batch_is_thinned_to_the_defaults(tilted_cloud):
+    data = animate(tilted_cloud).trajectory
+    assert len(data["t"]) == MAX_FRAMES < len(tilted_cloud)
+    assert data["t"][0] == 0.0 and data["t"][-1] == pytest.approx(15.0)
+    assert np.all(np.diff(data["t"]) > 0)
+    batch = data["batch"]
+    assert batch["n_vehicles"] == 1000
+    assert len(batch["shown"]) == MAX_VEHICLES
+    assert 0 not in batch["shown"], "the highlighted vehicle is drawn in full, not faded"
+    gaps = np.diff(batch["shown"])
+    assert gaps.min() >= 9 and gaps.max() <= 11, "the faded vehicles are spread over the whole batch"
+
+
+def test_batch_paths_survive_the_packing(tilted_cloud):
+    data = animate(tilted_cloud).trajectory
+    idx = _frames(len(tilted_cloud), MAX_FRAMES)
+    np.testing.assert_allclose(data["t"], tilted_cloud.t[idx], atol=5.1e-5)
+    shown = data["batch"]["shown"]
+    for j, name in enumerate(("y", "z", "phi")):
+        packed = data["batch"][name]
+        exact = tilted_cloud.x[idx][:, shown, j].T  # (M, frames)
+        decoded = unpack(packed).reshape(exact.shape)
+        step = (packed["hi"] - packed["lo"]) / 65535
+        assert packed["lo"] == exact.min() and packed["hi"] == exact.max()
+        assert np.max(np.abs(decoded - exact)) <= 0.5 * step * (1 + 1e-9)
+    # the vehicles really spread: hundreds of metres between the extreme landing sites
+    assert data["batch"]["y"]["hi"] - data["batch"]["y"]["lo"] > 100
+
+
+def test_packing_is_little_endian_uint16_base64():
+    traj = quad2d.simulate(np.zeros((3, 6)), [P.weight, 0.0], np.linspace(0, 1, 2))
+    x = traj.x.copy()
+    x[:, 1:, 0] = [[0.0, 0.0], [2.0, 1.0]]  # y of vehicles 1 and 2 at both samples
+    packed = trajectory_payload(quad2d.Trajectory(t=traj.t, x=x, u=traj.u, event=None))["batch"]["y"]
+    assert packed == {"lo": 0.0, "hi": 2.0, "data": "AAD//wAAAIA="}  # codes 0, 65535, 0, 32768
+    np.testing.assert_allclose(unpack(packed), [0.0, 2.0, 0.0, 1.0], atol=2 / 65535)
+
+
+def test_highlight_picks_the_drawn_run(tilted_cloud):
+    idx = _frames(len(tilted_cloud), MAX_FRAMES)
+    k = 17
+    one = animate(tilted_cloud, highlight=k).trajectory
+    assert one["highlight"] == k and k not in one["batch"]["shown"]
+    np.testing.assert_allclose(one["y"], tilted_cloud.y[idx, k], atol=5.1e-5)
+    np.testing.assert_allclose(one["phi"], tilted_cloud.phi[idx, k], atol=5.1e-5)
+    F1, F2 = tilted_cloud.thrusts
+    np.testing.assert_allclose(np.subtract(one["F1"], one["F2"]), 5e-5, atol=1e-4)
+    np.testing.assert_allclose(one["F1"], F1[idx, k], atol=1e-4)
+    mean = animate(tilted_cloud, highlight="mean").trajectory
+    assert mean["highlight"] == "mean"
+    np.testing.assert_allclose(mean["z"], tilted_cloud.z[idx].mean(axis=1), atol=5.1e-5)
+    assert len(mean["batch"]["shown"]) == MAX_VEHICLES
+    none = animate(tilted_cloud, highlight=None).trajectory
+    assert none["highlight"] is None
+    assert none["y"] == mean["y"], "with nothing highlighted the mean path still steers the camera"
+
+
+def test_band_holds_percentiles_of_all_vehicles(tilted_cloud, hover_cloud):
+    data = animate(tilted_cloud).trajectory
+    idx = _frames(len(tilted_cloud), MAX_FRAMES)
+    band = data["batch"]["band"]
+    assert band["percentiles"] == list(BAND_PERCENTILES)
+    for j, name in enumerate(("y", "z", "phi")):
+        expected = np.percentile(tilted_cloud.x[idx][:, :, j], BAND_PERCENTILES, axis=1)
+        np.testing.assert_allclose(band[name], expected, atol=5.1e-4)
+        assert np.all(np.array(band[name][0]) <= np.array(band[name][1]))
+    # Physics: all start at the same place, so the height band starts closed and opens up.
+    z_lo, z_hi = np.array(band["z"])
+    assert z_hi[0] - z_lo[0] == 0.0 and z_hi[-1] - z_lo[-1] > 10.0
+    # At hover thrust the tilt stays as it started (no torque) and the sideways spread grows.
+    hover = animate(hover_cloud).trajectory["batch"]["band"]
+    phi_width = np.subtract(hover["phi"][1], hover["phi"][0])
+    np.testing.assert_allclose(phi_width, phi_width[0], atol=2e-3)
+    y_width = np.subtract(hover["y"][1], hover["y"][0])
+    assert y_width[0] == 0.0 and np.all(np.diff(y_width) >= -1e-3) and y_width[-1] > 1.0
+
+
+def test_batch_state_stays_small_whatever_n_and_N(tilted_cloud):
+    sizes = []
+    for traj in (tilted_cloud, quad2d.simulate(np.zeros((3000, 6)), [P.weight + 0.5, 5e-5],
+                                                np.linspace(0, 15, 3000), method="rk4")):
+        anim = animate(traj)
+        sizes.append(len(json.dumps(anim.get_state())))
+    assert max(sizes) < 400_000, sizes
+    # 100 vehicles x 300 samples x (y, z, phi) at 16 bits, in base64: the bulk, whatever N and n
+    assert len(json.dumps(animate(tilted_cloud).trajectory["batch"])) < 100 * 300 * 3 * 2 * 4 / 3 + 40_000
+    fewer = len(json.dumps(animate(tilted_cloud, max_vehicles=20, max_frames=100).get_state()))
+    assert fewer < 80_000
+
+
+def test_small_batch_is_kept_whole():
+    x0 = np.zeros((3, 6))
+    x0[:, 0] = [0.0, 1.0, 2.0]
+    batch = quad2d.simulate(x0, [P.weight, 0.0], np.linspace(0, 1, 50))
+    data = trajectory_payload(batch)
+    assert len(data["t"]) == 50 and data["batch"]["shown"] == [1, 2]
+    assert trajectory_payload(batch, highlight=1)["batch"]["shown"] == [0, 2]
+    assert trajectory_payload(batch, highlight="mean")["batch"]["shown"] == [0, 1, 2]
+    alone = trajectory_payload(batch, max_vehicles=0)
+    assert alone["batch"]["shown"] == [] and alone["batch"]["y"]["data"] == ""
+    # at hover thrust nobody moves: every faded vehicle stays where it started
+    y = unpack(data["batch"]["y"]).reshape(2, 50)
+    np.testing.assert_allclose(y, [[1.0] * 50, [2.0] * 50])
+
+
+def test_single_run_payload_has_no_batch_part(climb):
+    data = animate(climb).trajectory
+    assert "batch" not in data and "highlight" not in data
+    assert len(data["t"]) == len(climb), "a single run keeps every sample by default"
+    thinned = animate(climb, max_frames=100).trajectory
+    assert len(thinned["t"]) == 100 and thinned["t"][-1] == pytest.approx(15.0)
+    np.testing.assert_allclose(thinned["z"], climb.z[_frames(1000, 100)], atol=5.1e-5)
+
+
+def test_auto_view_of_a_batch_looks_at_every_path():
+    x0 = np.zeros((2, 6))
+    x0[1, 3] = 2.0  # vehicle 1 drifts sideways at 2 m/s, vehicle 0 hovers
+    batch = quad2d.simulate(x0, [P.weight, 0.0], np.linspace(0, 5, 100))
+    assert animate(batch, highlight=0).effective_view == "follow"
+    assert animate(batch, highlight=0, max_vehicles=0).effective_view == "fit"
+
+
+def test_set_trajectory_switches_between_batch_and_single(climb, hover_cloud):
+    anim = animate(climb)
+    sent = _record_messages(anim)
+    anim.set_trajectory(hover_cloud, highlight="mean", max_vehicles=10)
+    assert len(sent) == 1 and len(sent[0]["state"]["trajectory"]["batch"]["shown"]) == 10
+    anim.set_trajectory(climb)
+    assert "batch" not in anim.trajectory and len(sent) == 2
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"highlight": 3}, r"highlight must be a vehicle index 0 \.\.\. 2"),
+        ({"highlight": -1}, "highlight must be a vehicle index"),
+        ({"highlight": "median"}, "highlight must be"),
+        ({"highlight": True}, "highlight must be"),
+        ({"max_vehicles": -1}, "max_vehicles must be a whole number >= 0"),
+        ({"max_vehicles": 2.5}, "max_vehicles must be a whole number"),
+        ({"max_frames": 1}, "max_frames must be a whole number >= 2"),
+    ],
+)
+def test_bad_batch_options_raise(kwargs, match):
+    batch = quad2d.simulate(np.zeros((3, 6)), [P.weight, 0.0], np.linspace(0, 1, 10))
+    with pytest.raises(ValueError, match=match):
+        animate(batch, **kwargs)
+
+
+def test_batch_with_mismatched_inputs_raises():
+    batch = quad2d.simulate(np.zeros((3, 6)), [P.weight, 0.0], np.linspace(0, 1, 10))
+    broken = quad2d.Trajectory(t=batch.t, x=batch.x, u=batch.u[:, 0], event=None)
+    with pytest.raises(ValueError, match=r"u must have shape \(10, 3, 2\)"):
+        animate(broken)
+    with pytest.raises(ValueError, match=r"\(n, N, 6\)"):
+        animate(quad2d.Trajectory(t=batch.t, x=batch.x[:, :, :4], u=batch.u, event=None))
+
+
 # ------------------------------------------------------------------- view
 
 
@@ -158,13 +350,6 @@ def test_not_a_trajectory_raises(climb):
         QuadAnimation().set_trajectory({"t": [0.0]})
 
 
-def test_batch_raises_with_a_hint():
-    x0 = np.zeros((3, 6))
-    batch = quad2d.simulate(x0, [P.weight, 0.0], np.linspace(0, 1, 10))
-    with pytest.raises(ValueError, match=r"one vehicle.*\(n, 6\).*batch of 3"):
-        animate(batch)
-
-
 def test_empty_trajectory_raises():
     below = quad2d.simulate([0, -1, 0, 0, 0, 0], [P.weight, 0.0], np.linspace(0, 1, 10),
                             stop_below_ground=True)
@@ -209,7 +394,8 @@ def test_front_end_source_is_shipped():
     assert '"Play"' in esm and '"Pause"' in esm and "aria-label" in esm
     for hook in ("quad2d-player", "quad2d-scene", "quad2d-chart", "quad2d-scrub",
                  "dataset.frame", "dataset.nframes", "requestAnimationFrame",
-                 "change:trajectory", "devicePixelRatio"):
+                 "change:trajectory", "devicePixelRatio",
+                 "p.batch", "p.highlight", "atob", "65535"):
         assert hook in esm, hook
     assert "import " not in esm.split("export default")[0].replace("imports", ""), "no imports"
     assert "http" not in esm, "no network access"

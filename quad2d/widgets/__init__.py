@@ -2,7 +2,8 @@
 
 * :func:`animate` and :class:`QuadAnimation` - a trajectory played in the
   browser with its own controls and strip chart; it keeps working in a static
-  page built from an executed notebook.
+  page built from an executed notebook.  A batch of N vehicles is drawn as a
+  cloud of faded vehicles around a highlighted one, thinned for the page.
 * :class:`Explorer` - sliders for u1, u2 and the duration that re-simulate in a
   live kernel and update the animation.
 

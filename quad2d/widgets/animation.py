@@ -6,10 +6,17 @@ trail, both thrust arrows and a strip chart of y, z and phi, and plays it with
 its own controls.  All playback happens in the browser, so an executed
 notebook keeps a working animation in a static page with no kernel.  Python
 only sends the trajectory: one synced dict of rounded lists.
+
+A batch (x of shape (n, N, 6)) is shown as a cloud: one vehicle (or the mean
+of all) drawn in full, up to :data:`MAX_VEHICLES` others drawn faded with
+their trails, and the strip chart shaded between percentiles of all N.  The
+batch is thinned to at most :data:`MAX_FRAMES` samples and its faded paths are
+packed as 16-bit integers, so a page with such an animation stays small.
 """
 
 from __future__ import annotations
 
+import base64
 import math
 import numbers
 from pathlib import Path
@@ -18,10 +25,22 @@ import anywidget
 import numpy as np
 import traitlets
 
+from ..dynamics import thrusts_from_inputs
 from ..params import Params
 from ..simulate import Trajectory
 
-__all__ = ["QuadAnimation", "animate", "trajectory_payload", "auto_view_for", "AUTO_FIT_EXTENT", "VIEWS"]
+__all__ = [
+    "QuadAnimation",
+    "animate",
+    "trajectory_payload",
+    "auto_view_for",
+    "AUTO_FIT_EXTENT",
+    "VIEWS",
+    "MAX_VEHICLES",
+    "MAX_FRAMES",
+    "BAND_PERCENTILES",
+    "unpack",
+]
 
 _HERE = Path(__file__).parent
 _DEFAULT = Params()
@@ -37,6 +56,21 @@ AUTO_FIT_EXTENT = 5.0
 POSITION_DECIMALS = 4
 ANGLE_DECIMALS = 4
 
+#: Default number of faded vehicles drawn from a batch (besides the highlighted one).
+MAX_VEHICLES = 100
+
+#: Default number of samples a batch is thinned to (a single run keeps all of them).
+MAX_FRAMES = 300
+
+#: Percentiles of all N vehicles between which the strip chart of a batch is shaded.
+BAND_PERCENTILES = (5, 95)
+
+#: Rounding of the percentile bands: 1 mm and 1 mrad.
+BAND_DECIMALS = 3
+
+#: Levels of the 16-bit packing of the faded paths (0 ... 65535).
+_LEVELS = 65535
+
 
 def _check_trajectory(traj) -> None:
     if not isinstance(traj, Trajectory):
@@ -44,26 +78,120 @@ def _check_trajectory(traj) -> None:
             "expected a quad2d.Trajectory (the result of quad2d.simulate), "
             f"got {type(traj).__name__}"
         )
-    if traj.x.ndim == 3:
+    n = len(traj.t)
+    x, u = np.asarray(traj.x), np.asarray(traj.u)
+    if x.ndim == 3:
+        if x.shape[0] != n or x.shape[2] != 6 or x.shape[1] < 1:
+            raise ValueError(
+                "a batch trajectory needs x of shape (n, N, 6) for n = len(t) = "
+                f"{n}; got x of shape {x.shape}"
+            )
+        expected_u = (n, x.shape[1], 2)
+    elif x.ndim == 2 and x.shape == (n, 6):
+        expected_u = (n, 2)
+    else:
         raise ValueError(
-            "the animation shows one vehicle, a trajectory with x of shape (n, 6); "
-            f"got x of shape {traj.x.shape}, a batch of {traj.x.shape[1]} vehicles. "
-            "Pick one, e.g. Trajectory(t=traj.t, x=traj.x[:, k], u=traj.u[:, k], "
-            "event=traj.event, params=traj.params, method=traj.method)"
+            "the animation shows a trajectory with x of shape (n, 6), or (n, N, 6) "
+            f"for a batch of N vehicles, with n = len(t) = {n}; got x of shape {x.shape}"
         )
-    if traj.x.ndim != 2 or traj.x.shape != (len(traj.t), 6):
-        raise ValueError(
-            "the animation shows one vehicle, a trajectory with x of shape (n, 6) "
-            f"for n = len(t) = {len(traj.t)}; got x of shape {traj.x.shape}"
-        )
-    if len(traj.t) == 0:
+    if n == 0:
         raise ValueError("the trajectory has no samples (did it start below ground?)")
-    if traj.u.shape != (len(traj.t), 2):
-        raise ValueError(
-            f"the trajectory's u must have shape (n, 2) = {(len(traj.t), 2)}, got {traj.u.shape}"
-        )
-    if not (np.all(np.isfinite(traj.x)) and np.all(np.isfinite(traj.u))):
+    if u.shape != expected_u:
+        raise ValueError(f"the trajectory's u must have shape {expected_u}, got {u.shape}")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
         raise ValueError("the trajectory holds non-finite states or inputs")
+
+
+def _whole(value, name: str, least: int, allow_none: bool = False):
+    if value is None and allow_none:
+        return None
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < least:
+        extra = " or None" if allow_none else ""
+        raise ValueError(f"{name} must be a whole number >= {least}{extra}, got {value!r}")
+    return int(value)
+
+
+def _check_highlight(highlight, n_vehicles: int):
+    if highlight is None or (isinstance(highlight, str) and highlight == "mean"):
+        return highlight
+    if (
+        not isinstance(highlight, numbers.Integral)
+        or isinstance(highlight, bool)
+        or not 0 <= highlight < n_vehicles
+    ):
+        raise ValueError(
+            f'highlight must be a vehicle index 0 ... {n_vehicles - 1}, "mean" or None, '
+            f"got {highlight!r}"
+        )
+    return int(highlight)
+
+
+def _frame_indices(n: int, max_frames) -> np.ndarray:
+    """At most ``max_frames`` sample indices, evenly spread, always the first and the last."""
+    if max_frames is None or n <= max_frames:
+        return np.arange(n)
+    return np.unique(np.round(np.linspace(0, n - 1, max_frames)).astype(int))
+
+
+def _spread(count: int, total: int, skip) -> np.ndarray:
+    """``count`` indices of ``range(total)`` without ``skip``, evenly spread."""
+    pool = np.array([j for j in range(total) if j != skip], dtype=int)
+    if count >= pool.size:
+        return pool
+    return pool[np.unique(np.round(np.linspace(0, pool.size - 1, count)).astype(int))]
+
+
+def _frame_statistics(x: np.ndarray, u: np.ndarray, idx: np.ndarray):
+    """Over all vehicles at the samples ``idx``: mean state (k, 6), mean input (k, 2), bands (2, k, 3).
+
+    The bands are the :data:`BAND_PERCENTILES` of y, z and phi.  The samples
+    are taken a chunk at a time, so a large batch is never copied whole.
+    """
+    n_vehicles = x.shape[1]
+    chunk = max(1, 2_000_000 // (6 * n_vehicles))  # samples per chunk: about 16 MB of states
+    mean_x = np.empty((idx.size, 6))
+    mean_u = np.empty((idx.size, 2))
+    band = np.empty((2, idx.size, 3))
+    for a in range(0, idx.size, chunk):
+        rows = idx[a:a + chunk]
+        states = x[rows]  # (c, N, 6)
+        mean_x[a:a + chunk] = states.mean(axis=1)
+        mean_u[a:a + chunk] = u[rows].mean(axis=1)
+        band[:, a:a + chunk] = np.percentile(states[:, :, :3], BAND_PERCENTILES, axis=1)
+    return mean_x, mean_u, band
+
+
+def _pack(values: np.ndarray) -> dict:
+    """Quantize ``values`` to 16 bits over their range; base64 of little-endian uint16.
+
+    The front end reads value = lo + q (hi - lo) / 65535 for each code q, so
+    the rounding error is at most (hi - lo) / 131070.
+    """
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        return {"lo": 0.0, "hi": 0.0, "data": ""}
+    lo, hi = float(values.min()), float(values.max())
+    scale = (hi - lo) / _LEVELS if hi > lo else 1.0
+    codes = np.round((values - lo) / scale).astype("<u2")
+    return {"lo": lo, "hi": hi, "data": base64.b64encode(codes.tobytes()).decode("ascii")}
+
+
+def unpack(packed: dict) -> np.ndarray:
+    """Decode a path packed for the front end (the inverse of the 16-bit packing, to within its rounding).
+
+    Parameters
+    ----------
+    packed : dict
+        ``{"lo", "hi", "data"}`` as in ``trajectory_payload(batch)["batch"]["y"]``.
+
+    Returns
+    -------
+    ndarray, shape (M * n,)
+        The values, vehicle after vehicle (reshape to (M, n)).
+    """
+    codes = np.frombuffer(base64.b64decode(packed["data"]), dtype="<u2").astype(float)
+    lo, hi = float(packed["lo"]), float(packed["hi"])
+    return lo + codes * ((hi - lo) / _LEVELS)
 
 
 def _decimals_for(resolution: float) -> int:
@@ -102,27 +230,51 @@ def auto_view_for(y: np.ndarray, z: np.ndarray) -> str:
     return "fit" if extent <= AUTO_FIT_EXTENT else "follow"
 
 
-def trajectory_payload(traj: Trajectory) -> dict:
+def trajectory_payload(
+    traj: Trajectory,
+    *,
+    highlight=0,
+    max_vehicles: int = MAX_VEHICLES,
+    max_frames: int | None = None,
+) -> dict:
     """The data the player needs from a trajectory, as JSON-ready rounded lists.
 
     Parameters
     ----------
     traj : Trajectory
-        A single run, x of shape (n, 6).
+        A single run, x of shape (n, 6), or a batch, x of shape (n, N, 6).
+    highlight : int, "mean" or None, optional
+        Batch only: the vehicle drawn in full (with its thrust arrows, readout
+        and strip-chart curves), the mean of all N vehicles, or none.  Default
+        vehicle 0.  Ignored for a single run.
+    max_vehicles : int, optional
+        Batch only: at most this many other vehicles are drawn faded
+        (default :data:`MAX_VEHICLES`), evenly spread over the batch.
+    max_frames : int or None, optional
+        Keep at most this many samples, evenly spread, always the first and
+        the last (the player interpolates between them).  Default: all the
+        samples of a single run, :data:`MAX_FRAMES` for a batch.
 
     Returns
     -------
     dict
         ``t`` (s), ``y``, ``z`` (m), ``phi`` (rad), ``F1``, ``F2`` (N): lists
-        of n floats.  Positions are rounded to 1e-4 m, phi to 1e-4 rad, thrusts
-        to 1e-5 of the weight m g and times finely enough to stay increasing.
-        Also ``event`` (``"ground"`` or None) and ``auto_view`` (see
-        :func:`auto_view_for`).
+        of floats for the run (the highlighted vehicle or the mean of a batch).
+        Positions are rounded to 1e-4 m, phi to 1e-4 rad, thrusts to 1e-5 of
+        the weight m g and times finely enough to stay increasing.  Also
+        ``event`` (``"ground"`` or None) and ``auto_view`` (see
+        :func:`auto_view_for`).  A batch adds ``highlight`` and ``batch``:
+        ``n_vehicles`` (N), ``shown`` (indices of the faded vehicles), their
+        paths ``y``, ``z``, ``phi`` packed as 16-bit codes (see
+        :func:`unpack`), vehicle after vehicle, and ``band``: the
+        ``percentiles`` of all N vehicles and, for each of y, z, phi, the lower
+        and upper band as two lists (rounded to 1 mm and 1 mrad).
 
     Raises
     ------
     ValueError
-        If ``traj`` is not a single-vehicle :class:`quad2d.Trajectory`.
+        If ``traj`` is not a :class:`quad2d.Trajectory` with finite values, or
+        an option is out of range.
 
     Examples
     --------
@@ -133,23 +285,73 @@ def trajectory_payload(traj: Trajectory) -> dict:
     >>> payload = trajectory_payload(traj)
     >>> payload["t"], payload["F1"][0], payload["auto_view"]
     ([0.0, 0.25, 0.5, 0.75, 1.0], 3.924, 'fit')
+
+    A batch of 500 vehicles over 1000 samples, thinned for the page:
+
+    >>> x0 = np.zeros((500, 6))
+    >>> x0[:, 2] = np.linspace(-0.01, 0.01, 500)  # initial tilts, rad
+    >>> cloud = quad2d.simulate(x0, [p.weight, 0.0], np.linspace(0, 2, 1000))
+    >>> payload = trajectory_payload(cloud, highlight="mean")
+    >>> len(payload["t"]), payload["batch"]["n_vehicles"], len(payload["batch"]["shown"])
+    (300, 500, 100)
     """
     _check_trajectory(traj)
-    t = np.asarray(traj.t, dtype=float)
+    batch = traj.x.ndim == 3
+    max_vehicles = _whole(max_vehicles, "max_vehicles", 0)
+    max_frames = _whole(max_frames, "max_frames", 2, allow_none=True)
+    if batch:
+        highlight = _check_highlight(highlight, traj.x.shape[1])
+        if max_frames is None:
+            max_frames = MAX_FRAMES
+    idx = _frame_indices(len(traj.t), max_frames)
+    t = np.asarray(traj.t, dtype=float)[idx]
     dt_min = float(np.min(np.diff(t))) if t.size > 1 else 1.0
     t_decimals = min(9, max(4, _decimals_for(dt_min / 100.0)))
-    F1, F2 = traj.thrusts
+    if batch:
+        mean_x, mean_u, band = _frame_statistics(traj.x, traj.u, idx)
+        if isinstance(highlight, int):
+            path, u = traj.x[idx, highlight], traj.u[idx, highlight]
+        else:  # the mean of the states, not a simulated run
+            path, u = mean_x, mean_u
+        F1, F2 = thrusts_from_inputs(u)
+    else:
+        path = traj.x[idx]
+        F1, F2 = traj.thrusts
+        F1, F2 = F1[idx], F2[idx]
+    y, z, phi = path[:, 0], path[:, 1], path[:, 2]
     f_decimals = _decimals_for(1e-5 * traj.params.weight)
-    return {
+    payload = {
         "t": _rounded(t, t_decimals),
-        "y": _rounded(traj.y, POSITION_DECIMALS),
-        "z": _rounded(traj.z, POSITION_DECIMALS),
-        "phi": _rounded(traj.phi, ANGLE_DECIMALS),
+        "y": _rounded(y, POSITION_DECIMALS),
+        "z": _rounded(z, POSITION_DECIMALS),
+        "phi": _rounded(phi, ANGLE_DECIMALS),
         "F1": _rounded(F1, f_decimals),
         "F2": _rounded(F2, f_decimals),
         "event": traj.event,
-        "auto_view": auto_view_for(traj.y, traj.z),
     }
+    if not batch:
+        payload["auto_view"] = auto_view_for(traj.y, traj.z)
+    else:
+        n_vehicles = traj.x.shape[1]
+        shown = _spread(max_vehicles, n_vehicles, highlight if isinstance(highlight, int) else None)
+        ghosts = traj.x[idx[:, None], shown[None, :], :3]  # (frames, M, 3): y, z, phi
+        bands = {"percentiles": list(BAND_PERCENTILES)}
+        for j, name in enumerate(("y", "z", "phi")):
+            bands[name] = [_rounded(band[0, :, j], BAND_DECIMALS), _rounded(band[1, :, j], BAND_DECIMALS)]
+        payload["highlight"] = highlight
+        payload["batch"] = {
+            "n_vehicles": n_vehicles,
+            "shown": shown.tolist(),
+            "y": _pack(ghosts[:, :, 0].T),
+            "z": _pack(ghosts[:, :, 1].T),
+            "phi": _pack(ghosts[:, :, 2].T),
+            "band": bands,
+        }
+        # the view "auto" stands for: from every path drawn
+        payload["auto_view"] = auto_view_for(
+            np.concatenate([y, ghosts[:, :, 0].ravel()]), np.concatenate([z, ghosts[:, :, 1].ravel()])
+        )
+    return payload
 
 
 def _positive(value, name: str, unit: str, allow_none: bool = False):
@@ -165,7 +367,7 @@ def _positive(value, name: str, unit: str, allow_none: bool = False):
 
 
 class QuadAnimation(anywidget.AnyWidget):
-    """A played-in-the-browser animation of one planar quadcopter trajectory.
+    """A played-in-the-browser animation of a planar quadcopter trajectory, or of a batch.
 
     Build it with :func:`animate`; display it as the last expression of a cell.
     The front end keeps its own play/pause, scrub, speed and view controls, so
@@ -174,7 +376,9 @@ class QuadAnimation(anywidget.AnyWidget):
     Parameters
     ----------
     traj : Trajectory, optional
-        The run to show (see :meth:`set_trajectory`); empty if omitted.
+        The run or batch to show (see :meth:`set_trajectory`); empty if omitted.
+    highlight, max_vehicles, max_frames : optional
+        How a batch is shown and thinned, see :func:`trajectory_payload`.
     **traits
         Initial values of the traits below.
 
@@ -182,7 +386,8 @@ class QuadAnimation(anywidget.AnyWidget):
     ----------
     trajectory : dict
         The payload of :func:`trajectory_payload`: ``t, y, z, phi, F1, F2``
-        lists, ``event`` and ``auto_view``.
+        lists, ``event`` and ``auto_view``; for a batch also ``highlight``
+        and ``batch``.
     l : float
         Arm length, m (from ``traj.params``).
     weight : float
@@ -218,12 +423,20 @@ class QuadAnimation(anywidget.AnyWidget):
     width = traitlets.Int(640).tag(sync=True)
     autoplay = traitlets.Bool(False).tag(sync=True)
 
-    def __init__(self, traj: Trajectory | None = None, **traits):
+    def __init__(
+        self,
+        traj: Trajectory | None = None,
+        *,
+        highlight=0,
+        max_vehicles: int = MAX_VEHICLES,
+        max_frames: int | None = None,
+        **traits,
+    ):
         if traits.get("title") is None:
             traits.pop("title", None)
         super().__init__(**traits)
         if traj is not None:
-            self.set_trajectory(traj)
+            self.set_trajectory(traj, highlight=highlight, max_vehicles=max_vehicles, max_frames=max_frames)
 
     @traitlets.validate("view")
     def _valid_view(self, proposal):
@@ -252,20 +465,33 @@ class QuadAnimation(anywidget.AnyWidget):
         name = proposal["trait"].name
         return float(_positive(proposal["value"], name, "m" if name == "l" else "N"))
 
-    def set_trajectory(self, traj: Trajectory) -> None:
+    def set_trajectory(
+        self,
+        traj: Trajectory,
+        *,
+        highlight=0,
+        max_vehicles: int = MAX_VEHICLES,
+        max_frames: int | None = None,
+    ) -> None:
         """Show another trajectory: one message to the front end, which redraws and rewinds.
 
         Parameters
         ----------
         traj : Trajectory
-            A single run, x of shape (n, 6); its ``params`` give l and m g.
+            A single run, x of shape (n, 6), or a batch, x of shape (n, N, 6);
+            its ``params`` give l and m g.
+        highlight, max_vehicles, max_frames : optional
+            How a batch is shown and thinned, see :func:`trajectory_payload`.
 
         Raises
         ------
         ValueError
-            If ``traj`` is not a single-vehicle :class:`quad2d.Trajectory`.
+            If ``traj`` is not a :class:`quad2d.Trajectory` or an option is out
+            of range.
         """
-        payload = trajectory_payload(traj)
+        payload = trajectory_payload(
+            traj, highlight=highlight, max_vehicles=max_vehicles, max_frames=max_frames
+        )
         with self.hold_sync():  # l, weight and the data travel in one update
             self.l = traj.params.l
             self.weight = traj.params.weight
@@ -288,14 +514,19 @@ def animate(
     height: int = 360,
     width: int = 640,
     autoplay: bool = False,
+    *,
+    highlight=0,
+    max_vehicles: int = MAX_VEHICLES,
+    max_frames: int | None = None,
 ) -> QuadAnimation:
-    """Animate a simulated run in the notebook (and in the static page built from it).
+    """Animate a simulated run, or a batch of runs, in the notebook (and in the static page built from it).
 
     Parameters
     ----------
     traj : Trajectory
-        One run from :func:`quad2d.simulate`, x of shape (n, 6).  The arm
-        length and weight come from ``traj.params``.
+        One run from :func:`quad2d.simulate`, x of shape (n, 6), or a batch,
+        x of shape (n, N, 6).  The arm length and weight come from
+        ``traj.params``.
     view : {"auto", "follow", "fit"}, optional
         Camera, see :class:`QuadAnimation`; ``"auto"`` fits a short path and
         follows a long one.
@@ -309,6 +540,15 @@ def animate(
         Scene height and widget width, px.
     autoplay : bool, optional
         Start playing when shown.
+    highlight : int, "mean" or None, optional
+        Batch only: the vehicle drawn in full (default 0), the mean of all
+        vehicles, or none; the others are drawn faded.
+    max_vehicles : int, optional
+        Batch only: at most this many faded vehicles (default
+        :data:`MAX_VEHICLES`).
+    max_frames : int or None, optional
+        At most this many samples are sent to the page; default all of a single
+        run and :data:`MAX_FRAMES` of a batch.
 
     Returns
     -------
@@ -318,8 +558,8 @@ def animate(
     Raises
     ------
     ValueError
-        If ``traj`` is not a :class:`quad2d.Trajectory`, is a batch, or an
-        option is out of range.
+        If ``traj`` is not a :class:`quad2d.Trajectory` or an option is out of
+        range.
 
     Examples
     --------
@@ -330,6 +570,15 @@ def animate(
     >>> anim = animate(traj, title="slow climb")
     >>> len(anim.trajectory["t"]), anim.effective_view
     (1000, 'fit')
+
+    A batch: 200 vehicles with slightly different initial tilts, the mean drawn in full:
+
+    >>> x0 = np.zeros((200, 6))
+    >>> x0[:, 2] = np.linspace(-0.02, 0.02, 200)  # rad
+    >>> cloud = quad2d.simulate(x0, [p.weight + 0.01, 0.0], np.linspace(0, 15, 1000))
+    >>> anim = animate(cloud, highlight="mean", max_vehicles=50)
+    >>> len(anim.trajectory["t"]), len(anim.trajectory["batch"]["shown"])
+    (300, 50)
     """
     _check_trajectory(traj)
     if view not in VIEWS:
@@ -343,6 +592,9 @@ def animate(
         raise ValueError(f"autoplay must be True or False, got {autoplay!r}")
     return QuadAnimation(
         traj,
+        highlight=highlight,
+        max_vehicles=max_vehicles,
+        max_frames=max_frames,
         view=view,
         speed=speed,
         title=title,

@@ -14,6 +14,16 @@
 //   trail       seconds of trail behind the vehicle, or null for the whole path;
 //   title, height (scene, px), width (px), autoplay.
 //
+// A batch (several vehicles) adds to the trajectory:
+//   highlight   index of the vehicle whose samples t, y, z, phi, F1, F2 are,
+//               "mean" when they are the mean of all vehicles, or null for none
+//               drawn in full (then they are the mean, shown as a marker);
+//   batch       {n_vehicles, shown, y, z, phi, band}: the faded vehicles' paths,
+//               each {lo, hi, data} with data the base64 of little-endian
+//               uint16 codes q (value = lo + q (hi - lo) / 65535), vehicle
+//               after vehicle on the same times t; band {percentiles: [lo, hi],
+//               y, z, phi: [lower list, upper list]} over all n_vehicles.
+//
 // DOM contract (used by browser tests): the root element has class
 // "quad2d-player" and attributes data-frame (index of the sample shown) and
 // data-nframes; the scene is canvas.quad2d-scene, the strip chart
@@ -33,6 +43,9 @@ const COLORS = {
   body: "#2d3138",
   trail: "rgba(31, 111, 180, 0.75)",
   ghost: "rgba(90, 100, 115, 0.28)",
+  cloudTrail: "rgba(31, 111, 180, 0.16)",
+  cloudBody: "rgba(45, 49, 56, 0.38)",
+  band: { y: "rgba(31, 111, 180, 0.16)", z: "rgba(42, 157, 63, 0.16)", phi: "rgba(138, 79, 191, 0.13)" },
   grid: "#e7e9ee",
   gridText: "#8a919c",
   ground: "#7a6a55",
@@ -42,6 +55,8 @@ const COLORS = {
 };
 const FONT = "system-ui, -apple-system, 'Segoe UI', Roboto, Helvetica, Arial, sans-serif";
 const MIN_ARM_PX = 16; // below this the vehicle is drawn enlarged (and says so)
+const MIN_CLOUD_ARM_PX = 6; // the same for the faded vehicles of a batch
+const LEVELS = 65535; // codes of the 16-bit packing of a batch
 const CHART_HEIGHT = 130; // px
 
 const ICON_PLAY = '<svg viewBox="0 0 16 16" width="14" height="14" aria-hidden="true"><path d="M4 2.5v11l9-5.5z" fill="currentColor"/></svg>';
@@ -79,6 +94,52 @@ function lowerIndex(t, time) {
     else hi = mid;
   }
   return lo;
+}
+
+// Decode one packed path array {lo, hi, data} of a batch into count floats (null if malformed).
+function unpack(packed, count) {
+  if (!packed || typeof packed.data !== "string") return null;
+  let bin;
+  try {
+    bin = atob(packed.data);
+  } catch (e) {
+    return null;
+  }
+  if (bin.length !== 2 * count) return null;
+  const lo = Number(packed.lo) || 0;
+  const step = ((Number(packed.hi) || 0) - lo) / LEVELS;
+  const out = new Float64Array(count);
+  for (let i = 0; i < count; i++) {
+    out[i] = lo + (bin.charCodeAt(2 * i) | (bin.charCodeAt(2 * i + 1) << 8)) * step;
+  }
+  return out;
+}
+
+// The cloud of a batch payload p with n samples per vehicle, or null for a single run.
+function loadBatch(p, n) {
+  const b = p.batch;
+  if (!b || typeof b !== "object") return null;
+  const m = Array.isArray(b.shown) ? b.shown.length : 0;
+  const cloud = {
+    m,
+    total: Number(b.n_vehicles) || m,
+    y: unpack(b.y, m * n),
+    z: unpack(b.z, m * n),
+    phi: unpack(b.phi, m * n),
+    band: null,
+    percentiles: null,
+  };
+  if (!cloud.y || !cloud.z || !cloud.phi) {
+    cloud.m = 0;
+    cloud.y = cloud.z = cloud.phi = new Float64Array(0);
+  }
+  const band = b.band || {};
+  const ok = (k) => Array.isArray(band[k]) && band[k].length === 2 && band[k].every((a) => Array.isArray(a) && a.length === n);
+  if (ok("y") && ok("z") && ok("phi")) {
+    cloud.band = { y: band.y, z: band.z, phi: band.phi };
+    cloud.percentiles = Array.isArray(band.percentiles) ? band.percentiles : [5, 95];
+  }
+  return cloud;
 }
 
 function el_(tag, className, parent) {
@@ -211,6 +272,24 @@ function render({ model, el }) {
         zmin = Math.min(zmin, data.z[i]); zmax = Math.max(zmax, data.z[i]);
         pmin = Math.min(pmin, data.phi[i]); pmax = Math.max(pmax, data.phi[i]);
       }
+      // The chart spans this run and the percentile bands; the scene also every faded path.
+      data.cloud = loadBatch(p, n);
+      data.highlight = data.cloud ? (p.highlight === undefined ? 0 : p.highlight) : 0;
+      const c = data.cloud;
+      if (c && c.band) {
+        for (let i = 0; i < n; i++) {
+          ymin = Math.min(ymin, c.band.y[0][i]); ymax = Math.max(ymax, c.band.y[1][i]);
+          zmin = Math.min(zmin, c.band.z[0][i]); zmax = Math.max(zmax, c.band.z[1][i]);
+          pmin = Math.min(pmin, c.band.phi[0][i]); pmax = Math.max(pmax, c.band.phi[1][i]);
+        }
+      }
+      data.chartBounds = { ymin, ymax, zmin, zmax, pmin, pmax };
+      if (c) {
+        for (let k = 0; k < c.m * n; k++) {
+          ymin = Math.min(ymin, c.y[k]); ymax = Math.max(ymax, c.y[k]);
+          zmin = Math.min(zmin, c.z[k]); zmax = Math.max(zmax, c.z[k]);
+        }
+      }
       data.bounds = { ymin, ymax, zmin, zmax, pmin, pmax };
     }
     root.dataset.nframes = String(data ? data.n : 0);
@@ -231,13 +310,13 @@ function render({ model, el }) {
     const i = lowerIndex(d.t, time);
     if (i >= d.n - 1) {
       const k = d.n - 1;
-      return { i: k, y: d.y[k], z: d.z[k], phi: d.phi[k], F1: d.F1[k], F2: d.F2[k] };
+      return { i: k, lo: k, a: 0, y: d.y[k], z: d.z[k], phi: d.phi[k], F1: d.F1[k], F2: d.F2[k] };
     }
     const span = d.t[i + 1] - d.t[i];
     const a = span > 0 ? Math.min(1, Math.max(0, (time - d.t[i]) / span)) : 0;
     const mix = (arr) => arr[i] + a * (arr[i + 1] - arr[i]);
     // F is held over a step (zero-order hold), so it is not interpolated.
-    return { i: a >= 1 ? i + 1 : i, y: mix(d.y), z: mix(d.z), phi: mix(d.phi), F1: d.F1[i], F2: d.F2[i] };
+    return { i: a >= 1 ? i + 1 : i, lo: i, a, y: mix(d.y), z: mix(d.z), phi: mix(d.phi), F1: d.F1[i], F2: d.F2[i] };
   }
 
   // Camera: centre (cy, cz) in m and scale in px per m.
@@ -276,6 +355,51 @@ function render({ model, el }) {
   }
 
   // ------------------------------------------------------------- scene
+  // The faded vehicles of a batch at the state s's time: their trails from
+  // sample i0 on, then each one as a thin arm with two rotor bars, ug px long.
+  function drawCloud(ctx, s, i0, X, Y, ug) {
+    const c = data.cloud;
+    const n = data.n;
+    const lo = s.lo;
+    const hi = Math.min(lo + 1, n - 1);
+    const a = s.a;
+    const at = (arr, o) => arr[o + lo] + a * (arr[o + hi] - arr[o + lo]);
+    ctx.strokeStyle = COLORS.cloudTrail;
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (let j = 0; j < c.m; j++) {
+      const o = j * n;
+      ctx.moveTo(X(c.y[o + i0]), Y(c.z[o + i0]));
+      for (let i = i0 + 1; i <= lo; i++) ctx.lineTo(X(c.y[o + i]), Y(c.z[o + i]));
+      ctx.lineTo(X(at(c.y, o)), Y(at(c.z, o)));
+    }
+    ctx.stroke();
+    const mast = Math.max(1.5, 0.15 * ug);
+    ctx.strokeStyle = COLORS.cloudBody;
+    ctx.lineWidth = 1.25;
+    ctx.beginPath();
+    for (let j = 0; j < c.m; j++) {
+      const o = j * n;
+      const cx = X(at(c.y, o));
+      const cz = Y(at(c.z, o));
+      const phi = at(c.phi, o);
+      // On screen (y down) the body's +y axis is (cos phi, -sin phi), its +z axis (-sin phi, -cos phi).
+      const ax = Math.cos(phi) * ug;
+      const ay = -Math.sin(phi) * ug;
+      const nx = -Math.sin(phi) * mast;
+      const ny = -Math.cos(phi) * mast;
+      ctx.moveTo(cx - ax, cz - ay);
+      ctx.lineTo(cx + ax, cz + ay);
+      for (const side of [1, -1]) {
+        const rx = cx + side * ax + nx;
+        const ry = cz + side * ay + ny;
+        ctx.moveTo(rx - 0.3 * ax, ry - 0.3 * ay);
+        ctx.lineTo(rx + 0.3 * ax, ry + 0.3 * ay);
+      }
+    }
+    ctx.stroke();
+  }
+
   function drawScene(s) {
     const ctx = fitCanvas(scene, sceneW, sceneH);
     const W = sceneW;
@@ -300,12 +424,20 @@ function render({ model, el }) {
     const l = model.get("l") || 0.5;
     const weight = model.get("weight") || 1;
     const enlarge = Math.max(1, MIN_ARM_PX / (l * k));
+    const d = data;
+    const cloud = d.cloud; // null for a single run
+    const one = typeof d.highlight === "number"; // a batch vehicle drawn in full
+    const hasVehicle = !cloud || one || d.highlight === "mean";
     // Texts of the readout band, top left (two lines when the scene is narrow).
     ctx.font = "11px " + FONT;
-    const pos = "y = " + signed(s.y, 2) + " m   z = " + signed(s.z, 2) + " m   \u03c6 = " + signed(s.phi, 3) + " rad";
+    const who = cloud ? (one ? "vehicle " + d.highlight + ":  " : "mean:  ") : "";
+    const pos = who + "y = " + signed(s.y, 2) + " m   z = " + signed(s.z, 2) + " m   \u03c6 = " + signed(s.phi, 3) + " rad";
     const thrust = "F1 = " + signed(s.F1, 3) + " N   F2 = " + signed(s.F2, 3) + " N";
-    let note = effectiveView() === "follow" ? "following the vehicle" : "whole path";
-    if (enlarge > 1.05) note += ", vehicle drawn \u00d7" + enlarge.toFixed(enlarge < 10 ? 1 : 0);
+    let note;
+    if (effectiveView() === "follow") note = "following the " + (cloud && !one ? "mean" : "vehicle");
+    else note = cloud ? "all paths" : "whole path";
+    if (enlarge > 1.05 && hasVehicle) note += ", vehicle drawn \u00d7" + enlarge.toFixed(enlarge < 10 ? 1 : 0);
+    if (cloud) note += "  \u00b7  " + cloud.total + " vehicles, " + (cloud.m + (one ? 1 : 0)) + " drawn";
     const oneLine = pos + "   " + thrust;
     const wide = ctx.measureText(oneLine + "      " + note).width < W - 8;
     // Each line: [left text, right text]; the note goes where it fits.
@@ -377,10 +509,15 @@ function render({ model, el }) {
     ctx.textBaseline = "top";
     ctx.fillText("z (m)", 4, band + 3);
 
-    // The whole path, faint, and the trail of C up to now.
-    const d = data;
+    // The faded vehicles of a batch with their trails, under the highlighted one.
+    const trail = model.get("trail");
+    const tFrom = trail === null || trail === undefined ? -Infinity : time - trail;
+    const i0 = tFrom === -Infinity ? 0 : lowerIndex(d.t, tFrom);
     ctx.lineJoin = "round";
     ctx.lineCap = "round";
+    if (cloud && cloud.m > 0) drawCloud(ctx, s, i0, X, Y, Math.max(MIN_CLOUD_ARM_PX, l * k));
+
+    // The whole path, faint, and the trail of C up to now.
     ctx.strokeStyle = COLORS.ghost;
     ctx.lineWidth = 1;
     ctx.setLineDash([3, 4]);
@@ -391,83 +528,94 @@ function render({ model, el }) {
     }
     ctx.stroke();
     ctx.setLineDash([]);
-    const trail = model.get("trail");
-    const tFrom = trail === null || trail === undefined ? -Infinity : time - trail;
-    const i0 = tFrom === -Infinity ? 0 : lowerIndex(d.t, tFrom);
     ctx.strokeStyle = COLORS.trail;
     ctx.lineWidth = 2;
+    if (!hasVehicle) ctx.setLineDash([5, 3]); // the mean of a batch, not a vehicle
     ctx.beginPath();
     ctx.moveTo(X(d.y[i0]), Y(d.z[i0]));
     for (let i = i0 + 1; i <= s.i && i < d.n; i++) ctx.lineTo(X(d.y[i]), Y(d.z[i]));
     ctx.lineTo(X(s.y), Y(s.z));
     ctx.stroke();
+    ctx.setLineDash([]);
 
-    // The vehicle, drawn in its body frame: canvas x along body +y, canvas -y along body +z.
-    const u = l * k * enlarge; // arm length, px
-    const cx = X(s.y);
-    const cz = Y(s.z);
-    ctx.save();
-    ctx.translate(cx, cz);
-    ctx.rotate(-s.phi); // phi > 0 is counter-clockwise on screen (z up)
-    // arms
-    ctx.strokeStyle = COLORS.body;
-    ctx.lineWidth = Math.max(2, 0.05 * u);
-    ctx.beginPath();
-    ctx.moveTo(-u, 0);
-    ctx.lineTo(u, 0);
-    ctx.stroke();
-    // masts and rotors
-    const mast = 0.12 * u;
-    const rotorHalf = 0.26 * u;
-    const rotorThick = Math.max(2, 0.06 * u);
-    for (const [side, color] of [[1, COLORS.F1], [-1, COLORS.F2]]) {
-      ctx.lineWidth = Math.max(1.5, 0.035 * u);
+    if (hasVehicle) {
+      // The vehicle, drawn in its body frame: canvas x along body +y, canvas -y along body +z.
+      const u = l * k * enlarge; // arm length, px
+      const cx = X(s.y);
+      const cz = Y(s.z);
+      ctx.save();
+      ctx.translate(cx, cz);
+      ctx.rotate(-s.phi); // phi > 0 is counter-clockwise on screen (z up)
+      // arms
       ctx.strokeStyle = COLORS.body;
+      ctx.lineWidth = Math.max(2, 0.05 * u);
       ctx.beginPath();
-      ctx.moveTo(side * u, 0);
-      ctx.lineTo(side * u, -mast);
+      ctx.moveTo(-u, 0);
+      ctx.lineTo(u, 0);
       ctx.stroke();
-      ctx.fillStyle = color;
+      // masts and rotors
+      const mast = 0.12 * u;
+      const rotorHalf = 0.26 * u;
+      const rotorThick = Math.max(2, 0.06 * u);
+      for (const [side, color] of [[1, COLORS.F1], [-1, COLORS.F2]]) {
+        ctx.lineWidth = Math.max(1.5, 0.035 * u);
+        ctx.strokeStyle = COLORS.body;
+        ctx.beginPath();
+        ctx.moveTo(side * u, 0);
+        ctx.lineTo(side * u, -mast);
+        ctx.stroke();
+        ctx.fillStyle = color;
+        ctx.beginPath();
+        ctx.ellipse(side * u, -mast, rotorHalf, rotorThick, 0, 0, 2 * Math.PI);
+        ctx.fill();
+      }
+      // body
+      const bw = 0.2 * u;
+      const bh = Math.max(4, 0.1 * u);
+      ctx.fillStyle = COLORS.body;
       ctx.beginPath();
-      ctx.ellipse(side * u, -mast, rotorHalf, rotorThick, 0, 0, 2 * Math.PI);
+      if (ctx.roundRect) ctx.roundRect(-bw, -bh, 2 * bw, 2 * bh, Math.min(bh, 4));
+      else ctx.rect(-bw, -bh, 2 * bw, 2 * bh);
       ctx.fill();
-    }
-    // body
-    const bw = 0.2 * u;
-    const bh = Math.max(4, 0.1 * u);
-    ctx.fillStyle = COLORS.body;
-    ctx.beginPath();
-    if (ctx.roundRect) ctx.roundRect(-bw, -bh, 2 * bw, 2 * bh, Math.min(bh, 4));
-    else ctx.rect(-bw, -bh, 2 * bw, 2 * bh);
-    ctx.fill();
-    ctx.restore();
+      ctx.restore();
 
-    // Thrust arrows along the body's +z axis, of length l * F / (m g / 2).
-    const ez = [-Math.sin(s.phi), Math.cos(s.phi)]; // world
-    const ey = [Math.cos(s.phi), Math.sin(s.phi)];
-    const labels = [];
-    for (const [side, F, color, name] of [[1, s.F1, COLORS.F1, "F1"], [-1, s.F2, COLORS.F2, "F2"]]) {
-      // top of the rotor, px (screen y grows downwards)
-      const rx = cx + side * u * ey[0] + (mast + rotorThick) * ez[0];
-      const ry = cz - side * u * ey[1] - (mast + rotorThick) * ez[1];
-      const len = u * (F / (weight / 2));
-      const tx = rx + len * ez[0];
-      const ty = ry - len * ez[1];
-      arrow(ctx, rx, ry, tx, ty, color, 9);
-      labels.push([name, tx + 8 * ez[0], ty - 8 * ez[1], color]);
+      // Thrust arrows along the body's +z axis, of length l * F / (m g / 2).
+      const ez = [-Math.sin(s.phi), Math.cos(s.phi)]; // world
+      const ey = [Math.cos(s.phi), Math.sin(s.phi)];
+      const labels = [];
+      for (const [side, F, color, name] of [[1, s.F1, COLORS.F1, "F1"], [-1, s.F2, COLORS.F2, "F2"]]) {
+        // top of the rotor, px (screen y grows downwards)
+        const rx = cx + side * u * ey[0] + (mast + rotorThick) * ez[0];
+        const ry = cz - side * u * ey[1] - (mast + rotorThick) * ez[1];
+        const len = u * (F / (weight / 2));
+        const tx = rx + len * ez[0];
+        const ty = ry - len * ez[1];
+        arrow(ctx, rx, ry, tx, ty, color, 9);
+        labels.push([name, tx + 8 * ez[0], ty - 8 * ez[1], color]);
+      }
+      ctx.font = "bold 11px " + FONT;
+      ctx.textAlign = "center";
+      ctx.textBaseline = "middle";
+      for (const [name, x, y, color] of labels) {
+        ctx.fillStyle = color;
+        ctx.fillText(name, x, y);
+      }
+      // centre of mass
+      ctx.fillStyle = "#ffffff";
+      ctx.beginPath();
+      ctx.arc(cx, cz, Math.max(2, 0.04 * u), 0, 2 * Math.PI);
+      ctx.fill();
+    } else {
+      // No vehicle drawn in full: a cross marks the mean position.
+      const mx = X(s.y);
+      const my = Y(s.z);
+      ctx.strokeStyle = COLORS.body;
+      ctx.lineWidth = 2;
+      ctx.beginPath();
+      ctx.moveTo(mx - 6, my - 6); ctx.lineTo(mx + 6, my + 6);
+      ctx.moveTo(mx - 6, my + 6); ctx.lineTo(mx + 6, my - 6);
+      ctx.stroke();
     }
-    ctx.font = "bold 11px " + FONT;
-    ctx.textAlign = "center";
-    ctx.textBaseline = "middle";
-    for (const [name, x, y, color] of labels) {
-      ctx.fillStyle = color;
-      ctx.fillText(name, x, y);
-    }
-    // centre of mass
-    ctx.fillStyle = "#ffffff";
-    ctx.beginPath();
-    ctx.arc(cx, cz, Math.max(2, 0.04 * u), 0, 2 * Math.PI);
-    ctx.fill();
 
     // Readout of the state, top left (on two lines when the scene is narrow).
     ctx.fillStyle = "rgba(255, 255, 255, 0.85)";
@@ -503,7 +651,7 @@ function render({ model, el }) {
     const ph = H - T - B;
     const t0 = d.t[0];
     const t1 = d.t[d.n - 1] > t0 ? d.t[d.n - 1] : t0 + 1;
-    const b = d.bounds;
+    const b = d.chartBounds;
     let mLo = Math.min(b.ymin, b.zmin), mHi = Math.max(b.ymax, b.zmax);
     if (mHi - mLo < 1e-9) { mLo -= 0.5; mHi += 0.5; }
     let pLo = b.pmin, pHi = b.pmax;
@@ -574,6 +722,24 @@ function render({ model, el }) {
       ctx.fillText(name, lx + 20, 10);
       lx += 28 + ctx.measureText(name).width;
     }
+    const cloud = d.cloud;
+    if (cloud && cloud.band) {
+      // What the shading and the lines of a batch are, as far as it fits.
+      const [qLo, qHi] = cloud.percentiles;
+      const lines = typeof d.highlight === "number" ? "vehicle " + d.highlight : "mean";
+      const room = W - R - 8 - (lx + 16);
+      let text = null;
+      for (const c of ["shaded " + qLo + "\u2013" + qHi + " % of " + cloud.total + ", lines: " + lines,
+                       "shaded " + qLo + "\u2013" + qHi + " %"]) {
+        if (ctx.measureText(c).width <= room) { text = c; break; }
+      }
+      if (text) {
+        ctx.fillStyle = "rgba(90, 100, 115, 0.25)";
+        ctx.fillRect(lx, 5, 12, 10);
+        ctx.fillStyle = COLORS.text;
+        ctx.fillText(text, lx + 16, 10);
+      }
+    }
 
     const curve = (arr, f, color, dash) => {
       ctx.strokeStyle = color;
@@ -591,6 +757,23 @@ function render({ model, el }) {
     ctx.beginPath();
     ctx.rect(L, T - 1, pw, ph + 2);
     ctx.clip();
+    if (cloud && cloud.band) {
+      // Percentile bands of the batch: the upper edge forwards, the lower one back.
+      const shade = (pair, f, color) => {
+        ctx.fillStyle = color;
+        ctx.beginPath();
+        for (let i = 0; i < d.n; i++) {
+          if (i === 0) ctx.moveTo(tx(d.t[i]), f(pair[1][i]));
+          else ctx.lineTo(tx(d.t[i]), f(pair[1][i]));
+        }
+        for (let i = d.n - 1; i >= 0; i--) ctx.lineTo(tx(d.t[i]), f(pair[0][i]));
+        ctx.closePath();
+        ctx.fill();
+      };
+      shade(cloud.band.y, my, COLORS.band.y);
+      shade(cloud.band.z, my, COLORS.band.z);
+      shade(cloud.band.phi, py, COLORS.band.phi);
+    }
     curve(d.y, my, COLORS.y, []);
     curve(d.z, my, COLORS.z, []);
     curve(d.phi, py, COLORS.phi, [4, 3]);
