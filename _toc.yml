@@ -8,3 +8,20 @@ parts:
       - file: book/01_free_body_diagram
       - file: book/02_state_space
       - file: book/03_euler_simulation
+  - caption: Numerical methods and scale
+    numbered: false
+    chapters:
+      - file: book/04_euler_accuracy
+      - file: book/05_many_quadcopters
+  - caption: Control
+    numbered: false
+    chapters:
+      - file: book/06_hovering
+      - file: book/07_feedback_pd
+      - file: book/08_lqr
+      - file: book/09_trajectory_tracking
+      - file: book/10_real_world
+  - caption: Appendices
+    numbered: false
+    chapters:
+      - file: book/appendix_benchmarks
