@@ -167,9 +167,9 @@ def _constant(value, name: str, size: int, labels: str, batch: tuple) -> np.ndar
             raise ValueError
         arr = np.broadcast_to(arr, (*batch, size))
     except ValueError:
+        shapes = f"({size},)" + (f" or {(*batch, size)}" if batch else "")
         raise ValueError(
-            f"{name} must have shape ({size},) or {(*batch, size)} ({labels}), "
-            f"or be a callable; got shape {arr.shape}"
+            f"{name} must have shape {shapes} ({labels}), or be a callable; got shape {arr.shape}"
         ) from None
     check_finite(arr, name)
     return arr
