@@ -277,7 +277,7 @@ def test_batch_with_a_constant_input_is_its_members(method):
 @pytest.mark.parametrize("method", METHOD_NAMES)
 def test_batch_with_a_per_step_table_per_vehicle_is_its_members(method):
     rng = np.random.default_rng(4)
-    table = P.weight + rng.normal(scale=[0.5, 1e-3], size=(61, 4, 2))
+    table = np.array([P.weight, 0.0]) + rng.normal(scale=[0.5, 1e-3], size=(61, 4, 2))
     batch = simulate(BATCH_X0, table, BATCH_T, method=method)
     for k, x0 in enumerate(BATCH_X0):
         one = simulate(x0, table[:, k], BATCH_T, method=method)
