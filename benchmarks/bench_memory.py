@@ -9,9 +9,10 @@ counted:
 
 * the tracemalloc peak: the most memory NumPy and Python had allocated at once
   during the simulate call, above what was allocated when it started;
-* the RSS increase: the process's peak resident set size (``ru_maxrss``, which
-  also covers memory tracemalloc cannot see) minus its resident size just before
-  the call.  It is an upper bound on what the call added.
+* the RSS increase: the process's peak resident set size during the call
+  (Linux's ``VmHWM``, reset just before it; this also covers memory tracemalloc
+  cannot see, such as the allocator's own) minus its resident size just before
+  the call.
 
 Both exclude the (N, 6) initial state, which the caller owns.  Target: 200 MB
 (10**6 bytes) each.
@@ -60,15 +61,32 @@ def _child(mode: str) -> dict:
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         return {"peak_mb": (peak - base) / 1e6, "seconds": elapsed, "final_shape": list(traj.x.shape)}
-    import psutil
-
-    rss0 = psutil.Process().memory_info().rss
+    # Linux: reset this process's high-water mark, so that it starts at the
+    # current RSS; then VmHWM after the call is the peak during it.  (ru_maxrss
+    # is no use here: it keeps the parent's RSS at the fork that started us.)
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+        source = "VmHWM after resetting it (/proc/self/clear_refs)"
+    except OSError:
+        source = "ru_maxrss (may include the parent's RSS at fork)"
+    rss0 = _status_kib("VmRSS") * 1024
     t0 = time.perf_counter()
     traj = quad2d.simulate(X0, u, t, params, method="rk4", record="final")
     elapsed = time.perf_counter() - t0
-    maxrss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # KiB on Linux
-    return {"peak_mb": (maxrss - rss0) / 1e6, "rss_before_mb": rss0 / 1e6, "max_rss_mb": maxrss / 1e6,
-            "seconds": elapsed, "final_shape": list(traj.x.shape)}
+    if source.startswith("VmHWM"):
+        peak = _status_kib("VmHWM") * 1024
+    else:
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # KiB on Linux
+    return {"peak_mb": (peak - rss0) / 1e6, "rss_before_mb": rss0 / 1e6, "peak_rss_mb": peak / 1e6,
+            "peak_source": source, "seconds": elapsed, "final_shape": list(traj.x.shape)}
+
+
+def _status_kib(field: str) -> int:
+    """A memory figure of this process from /proc/self/status, KiB."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    raise OSError(f"no {field} in /proc/self/status")
 
 
 def _in_subprocess(mode: str) -> dict:

@@ -185,6 +185,20 @@ def machine_info() -> dict:
     return info
 
 
+def source_info() -> dict:
+    """The commit the package was measured at, and whether quad2d/ had uncommitted changes."""
+    import subprocess
+
+    def git(*args):
+        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+
+    try:
+        return {"commit": git("rev-parse", "HEAD"),
+                "quad2d_modified": bool(git("status", "--porcelain", "--", "quad2d"))}
+    except (OSError, subprocess.CalledProcessError):  # not a git checkout
+        return {"commit": None, "quad2d_modified": None}
+
+
 def _number(v) -> str:
     if v is None:
         return "-"
@@ -231,6 +245,7 @@ def results_document(results: list, machine: dict, started: str, seconds: float)
         "duration_s": round(seconds, 1),
         "command": "make bench",
         "machine": machine,
+        "source": source_info(),
         "all_ok": all(r.ok is not False for r in results),
         "benchmarks": [r.to_json() for r in results],
     }
