@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import numbers
+
 import numpy as np
 
 
@@ -40,3 +43,14 @@ def check_params(params) -> None:
 
     if not isinstance(params, Params):
         raise ValueError(f"params must be a quad2d.Params, got {type(params).__name__}")
+
+
+def positive_number(value, name: str, unit: str) -> float:
+    """Return ``value`` as a float, or raise unless it is a finite real number > 0."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if ok:
+        value = float(value)
+        ok = math.isfinite(value) and value > 0.0
+    if not ok:
+        raise ValueError(f"{name} must be a finite positive number ({unit}), got {value!r}")
+    return value

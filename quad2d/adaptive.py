@@ -32,6 +32,11 @@ class NonFiniteRate(ArithmeticError):
     :func:`quad2d.simulate` turns it into a
     :class:`~quad2d.NonFiniteStateError` naming the step, as for the fixed-step
     methods; without it the solver would shrink its step until it gave up.
+
+    Parameters
+    ----------
+    t : float
+        Solver time at which the derivative was not finite, s.
     """
 
     def __init__(self, t: float):
@@ -99,7 +104,30 @@ def solve_interval(x, u, params, d, w, t0, t1, method, rtol, atol):
 
 
 def solve_grid(x0, u, params, d, w, t0, t_eval, method, rtol, atol):
-    """States at the times ``t_eval`` (shape (k,), all >= t0) from ``x0`` at
-    ``t0``, for a constant input: one solve.  ``t_eval`` may skip samples
-    (``simulate``'s ``record``); the solve still starts at ``t0``."""
+    """States at the times ``t_eval`` from ``x0`` at ``t0``, for a constant input: one solve.
+
+    ``t_eval`` may skip samples (``simulate``'s ``record``); the solve still
+    starts at ``t0``.
+
+    Parameters
+    ----------
+    x0 : ndarray, shape (6,) or (N, 6)
+        State at ``t0``.
+    u : ndarray, shape (2,) or (N, 2)
+        Applied input, N, constant over the whole solve.
+    params : Params
+    d, w : ndarray or None
+        Constant disturbance (..., 3) and wind (..., 2).
+    t0 : float
+        Start time, s.
+    t_eval : ndarray, shape (k,)
+        Increasing times >= t0 at which to report the state, s.
+    method : {"rk45", "dop853"}
+    rtol, atol : float
+        Tolerances of solve_ivp.
+
+    Returns
+    -------
+    ndarray, shape (k, *x0.shape)
+    """
     return _solve(x0, u, params, d, w, (t0, t_eval[-1]), t_eval, method, rtol, atol)

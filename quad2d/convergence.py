@@ -31,7 +31,7 @@ import numbers
 
 import numpy as np
 
-from ._checks import as_float_array, check_finite, check_params
+from ._checks import as_float_array, check_finite, check_params, positive_number as _positive
 from .adaptive import ADAPTIVE
 from .dynamics import dynamics
 from .integrators import METHODS
@@ -60,14 +60,6 @@ EVALUATIONS_PER_STEP = {"euler": 1, "semi_implicit_euler": 1, "rk4": 4}
 _WHOLE = 1e-9
 # |R| up to 1 + _SLACK counts as stable: rounding must not flag a neutral step.
 _SLACK = 1e-12
-
-
-def _positive(value, name: str, unit: str) -> float:
-    if not isinstance(value, numbers.Real) or isinstance(value, bool) or not (
-        math.isfinite(value) and value > 0
-    ):
-        raise ValueError(f"{name} must be a finite positive number ({unit}), got {value!r}")
-    return float(value)
 
 
 def _fixed_method(method) -> str:

@@ -13,16 +13,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ._checks import as_float_array, check_finite
+from ._checks import as_float_array, check_finite, positive_number
 
 __all__ = ["one_minus_cosine_gust", "steady_wind", "combine_winds", "force_pulse"]
-
-
-def _positive(value, name: str, unit: str) -> float:
-    value = float(as_float_array(value, name))
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite positive number ({unit}), got {value!r}")
-    return value
 
 
 def _vector(value, name: str, size: int, labels: str) -> np.ndarray:
@@ -87,7 +80,7 @@ def one_minus_cosine_gust(peak, t_start, duration) -> Callable[[float], np.ndarr
     t_start = float(as_float_array(t_start, "t_start"))
     if not math.isfinite(t_start):
         raise ValueError(f"t_start must be finite (s), got {t_start!r}")
-    duration = _positive(duration, "duration", "s")
+    duration = positive_number(float(as_float_array(duration, "duration")), "duration", "s")
 
     def w(t):
         s = (t - t_start) / duration
@@ -135,5 +128,5 @@ def force_pulse(force: Sequence[float], t_start, duration) -> Callable[[float, n
     """
     force = _vector(force, "force", 3, "[d_y, d_z, d_phi] in N, N, N m")
     t_start = float(as_float_array(t_start, "t_start"))
-    duration = _positive(duration, "duration", "s")
+    duration = positive_number(float(as_float_array(duration, "duration")), "duration", "s")
     return lambda t, x: force.copy() if t_start <= t < t_start + duration else np.zeros(3)

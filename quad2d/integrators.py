@@ -53,7 +53,21 @@ def semi_implicit_euler_step(f, x, dt):
     ``v_new = v + dt a(x)``, then ``q_new = q + dt v_new`` for the positions
     ``q = (y, z, phi)`` and velocities ``v = (y_dot, z_dot, phi_dot)``.  First
     order, like forward Euler, but it keeps the energy of oscillations bounded
-    instead of letting it grow.  Arguments as :func:`euler_step`.
+    instead of letting it grow.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x) -> x_dot``, both tuples of 6 components.
+    x : tuple of 6 floats or (N,) arrays
+        State at the start of the step.
+    dt : float
+        Step, s.
+
+    Returns
+    -------
+    tuple of 6
+        State at the end of the step.
 
     Examples
     --------
@@ -67,7 +81,21 @@ def semi_implicit_euler_step(f, x, dt):
 
 
 def rk4_step(f, x, dt):
-    """Classical fourth-order Runge-Kutta step; arguments as :func:`euler_step`.
+    """Classical fourth-order Runge-Kutta step: four evaluations of f, fourth order.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x) -> x_dot``, both tuples of 6 components.
+    x : tuple of 6 floats or (N,) arrays
+        State at the start of the step.
+    dt : float
+        Step, s.
+
+    Returns
+    -------
+    tuple of 6
+        State at the end of the step.
 
     Examples
     --------

@@ -29,6 +29,15 @@ _DEFAULT = Params()
 class NonFiniteStateError(ValueError):
     """The state became infinite or NaN during integration.
 
+    Parameters
+    ----------
+    step : int
+        Index of the step whose result is not finite.
+    time : float
+        Time at the start of that step, s.
+    method : str
+        The integration method that was running.
+
     Attributes
     ----------
     step : int

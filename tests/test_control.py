@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 import os
 import subprocess
@@ -573,28 +572,6 @@ def test_settling_time_position_error_and_rms():
     assert rms([1.0, -1.0, 1.0]) == 1.0
     with pytest.raises(ValueError):
         rms([])
-
-
-def documented_names(doc: str) -> set:
-    """Names in the numpydoc "name : type" / "a, b : type" lines of a docstring."""
-    names = set()
-    for line in doc.splitlines():
-        head = line.strip().split(" : ")[0]
-        if " : " in line.strip() and all(part.strip().isidentifier() for part in head.split(",")):
-            names.update(part.strip() for part in head.split(","))
-    return names
-
-
-@pytest.mark.parametrize("name", quad2d.control.__all__)
-def test_every_public_argument_is_documented(name):
-    obj = getattr(quad2d.control, name)
-    assert obj.__doc__, f"{name} has no docstring"
-    function = obj.__init__ if inspect.isclass(obj) else obj
-    if inspect.isclass(obj) and obj.__init__ is object.__init__:
-        return
-    arguments = [a for a in inspect.signature(function).parameters if a != "self"]
-    missing = set(arguments) - documented_names(obj.__doc__)
-    assert not missing, f"{name}: arguments {sorted(missing)} are not documented"
 
 
 def test_importing_the_controllers_does_not_import_scipy():

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 import os
 import subprocess
@@ -319,23 +318,6 @@ def test_stability_functions_reject_other_methods():
 
 
 # --- the module as a whole -------------------------------------------------------------
-
-def documented_names(doc: str) -> set:
-    """Names in the numpydoc "name : type" / "a, b : type" lines of a docstring."""
-    names = set()
-    for line in doc.splitlines():
-        head = line.strip().split(" : ")[0]
-        if " : " in line.strip() and all(part.strip().isidentifier() for part in head.split(",")):
-            names.update(part.strip() for part in head.split(","))
-    return names
-
-
-@pytest.mark.parametrize("name", [n for n in quad2d.convergence.__all__ if callable(getattr(quad2d.convergence, n))])
-def test_every_argument_is_documented(name):
-    function = getattr(quad2d.convergence, name)
-    missing = set(inspect.signature(function).parameters) - documented_names(function.__doc__)
-    assert not missing, f"{name}: arguments {sorted(missing)} are not documented"
-
 
 def test_importing_the_module_needs_numpy_only():
     code = (

@@ -11,11 +11,10 @@ shape (6,) or (N, 6), and passes the result through :func:`allocate` and
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
-from .._checks import as_float_array, check_finite, check_last_axis, check_params
+from .._checks import as_float_array, check_finite, check_last_axis, check_params, positive_number as positive
 from ..params import Params
 
 from ..dynamics import saturate
@@ -144,17 +143,6 @@ def check_target(target, name: str = "target") -> np.ndarray:
         )
     check_finite(arr, name)
     return arr
-
-
-def positive(value, name: str, unit: str) -> float:
-    """Return ``value`` as a float, or raise unless it is finite and > 0."""
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    if ok:
-        value = float(value)
-        ok = math.isfinite(value) and value > 0.0
-    if not ok:
-        raise ValueError(f"{name} must be a finite positive number ({unit}), got {value!r}")
-    return value
 
 
 class Controller:
