@@ -9,9 +9,17 @@ The core (this namespace) needs only NumPy:
 * :func:`simulate` and :class:`Trajectory` - time integration (methods in
   :data:`ALL_METHODS`; SciPy is imported only by the adaptive ones).
 
-Submodules imported on use: :mod:`quad2d.analytic` (closed-form solutions),
-:mod:`quad2d.symbolic` (SymPy derivation), :mod:`quad2d.plotting` (matplotlib
-figures), :mod:`quad2d.widgets` (the animation widget and explorer).
+Submodules, imported on use:
+
+* numerics and scale (NumPy only): :mod:`quad2d.analytic` (closed-form
+  solutions), :mod:`quad2d.convergence` (errors, orders, stability limits),
+  :mod:`quad2d.montecarlo` (uncertain initial states), :mod:`quad2d.contact`
+  (ground contact), :mod:`quad2d.disturbances` (wind and gust profiles);
+* :mod:`quad2d.adaptive` (SciPy references, used by ``simulate``);
+* :mod:`quad2d.control` (hover, linearization, cascaded PD, LQR, flatness);
+* :mod:`quad2d.symbolic` (SymPy derivation), :mod:`quad2d.plotting` and
+  :mod:`quad2d.diagram` (matplotlib figures), :mod:`quad2d.notation`, and
+  :mod:`quad2d.widgets` (the animation widget and explorer).
 """
 
 from .dynamics import dynamics, inputs_from_thrusts, saturate, thrusts_from_inputs
