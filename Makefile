@@ -63,8 +63,10 @@ test: book
 test-unit: $(ENV_OK)
 	$(BIN)/python -m pytest -m "not site"
 
-bench: $(ENV_OK)
-	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+# Machine-specific timings, not tests: prints a table, writes benchmarks/results.json
+# (shown in the book's appendix). QUAD2D_BENCH_SKIP_BUILD=1 skips the book-build timing.
+bench: $(ENV_OK) $(VENDOR_OK)
+	$(BIN)/python benchmarks/run.py
 
 clean:
 	rm -rf _build
