@@ -38,7 +38,7 @@ def test_simulating_with_fixed_steps_needs_numpy_only():
     "statement, needed",
     [
         ("import quad2d.symbolic", {"sympy"}),
-        ("import quad2d.plotting", {"matplotlib"}),
+        ("import quad2d.widgets", {"anywidget", "ipywidgets"}),
         ("import numpy as np, quad2d; quad2d.simulate(np.zeros(6), [8.0, 0.0], [0.0, 0.1], method='dop853')", {"scipy"}),
     ],
 )
