@@ -54,3 +54,20 @@ def positive_number(value, name: str, unit: str) -> float:
     if not ok:
         raise ValueError(f"{name} must be a finite positive number ({unit}), got {value!r}")
     return value
+
+
+#: What a state vector holds, for messages.
+STATE_LABELS = "[y, z, phi, y_dot, z_dot, phi_dot]"
+
+
+def as_vector(value, size: int, name: str, labels: str, extra: str = "") -> np.ndarray:
+    """Return ``value`` as a finite float array of shape (size,), or raise a ValueError.
+
+    ``labels`` says what the entries are (e.g. :data:`STATE_LABELS`); ``extra``
+    adds another accepted form to the message (e.g. ", or a dict by state name").
+    """
+    arr = as_float_array(value, name)
+    if arr.shape != (size,):
+        raise ValueError(f"{name} must have shape ({size},) holding {labels}{extra}, got shape {arr.shape}")
+    check_finite(arr, name)
+    return arr

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import as_float_array, check_finite, check_params
+from ._checks import STATE_LABELS, as_float_array, as_vector, check_finite, check_params
 from .params import Params
 
 __all__ = ["angle_solution", "zero_torque_solution"]
@@ -84,14 +84,7 @@ def _check_times(t) -> np.ndarray:
 
 
 def _check_state(x0) -> np.ndarray:
-    x0 = as_float_array(x0, "x0")
-    if x0.shape != (6,):
-        raise ValueError(
-            "x0 must have shape (6,) holding [y, z, phi, y_dot, z_dot, phi_dot], "
-            f"got shape {x0.shape}"
-        )
-    check_finite(x0, "x0")
-    return x0
+    return as_vector(x0, 6, "x0", STATE_LABELS)
 
 
 def _check_scalar(value, name: str) -> float:

@@ -31,7 +31,8 @@ import numbers
 
 import numpy as np
 
-from ._checks import as_float_array, check_finite, check_params, positive_number as _positive
+from ._checks import STATE_LABELS, as_float_array, as_vector, check_finite, check_params
+from ._checks import positive_number as _positive
 from .adaptive import ADAPTIVE
 from .dynamics import dynamics
 from .integrators import METHODS
@@ -79,13 +80,7 @@ def _positive_array(values, name: str, unit: str) -> np.ndarray:
 
 
 def _state(x, name: str) -> np.ndarray:
-    x = as_float_array(x, name)
-    if x.shape != (6,):
-        raise ValueError(
-            f"{name} must have shape (6,) holding [y, z, phi, y_dot, z_dot, phi_dot], got shape {x.shape}"
-        )
-    check_finite(x, name)
-    return x
+    return as_vector(x, 6, name, STATE_LABELS)
 
 
 def _components(components) -> list:

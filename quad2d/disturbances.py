@@ -13,17 +13,13 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ._checks import as_float_array, check_finite, positive_number
+from ._checks import as_float_array, as_vector, positive_number
 
 __all__ = ["one_minus_cosine_gust", "steady_wind", "combine_winds", "force_pulse"]
 
 
 def _vector(value, name: str, size: int, labels: str) -> np.ndarray:
-    arr = as_float_array(value, name)
-    if arr.shape != (size,):
-        raise ValueError(f"{name} must have shape ({size},) holding {labels}, got shape {arr.shape}")
-    check_finite(arr, name)
-    return arr
+    return as_vector(value, size, name, labels)
 
 
 def steady_wind(velocity) -> Callable[[float], np.ndarray]:

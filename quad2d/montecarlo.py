@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._checks import as_float_array, check_finite
+from ._checks import STATE_LABELS, as_float_array, as_vector, check_finite
 from .simulate import Trajectory
 
 __all__ = ["STATE_NAMES", "sample_states", "Landing", "landing", "summary"]
@@ -49,14 +49,7 @@ def _state_vector(value, name: str) -> np.ndarray:
             out[STATE_NAMES.index(key)] = float(v)
         check_finite(out, name)
         return out
-    arr = as_float_array(value, name)
-    if arr.shape != (6,):
-        raise ValueError(
-            f"{name} must have shape (6,) holding [y, z, phi, y_dot, z_dot, phi_dot], "
-            f"or be a dict by state name, got shape {arr.shape}"
-        )
-    check_finite(arr, name)
-    return arr
+    return as_vector(value, 6, name, STATE_LABELS, ", or be a dict by state name")
 
 
 def sample_states(n, mean=None, std=None, *, seed=None, nominal_first: bool = False) -> np.ndarray:

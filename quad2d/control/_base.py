@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .._checks import as_float_array, check_finite, check_last_axis, check_params, positive_number as positive
+from .._checks import as_float_array, check_finite, check_last_axis, check_params
 from ..params import Params
 
 from ..dynamics import saturate

@@ -38,7 +38,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..params import Params
-from ._base import Controller, check_target, positive, wrap_angle
+from .._checks import positive_number as positive
+from ._base import Controller, check_target, wrap_angle
 
 __all__ = ["CascadedPD", "MIN_LIFT"]
 

@@ -37,7 +37,8 @@ import numpy as np
 
 from .._checks import as_float_array, check_finite, check_params
 from ..params import Params
-from ._base import Controller, check_target, positive, wrap_angle
+from .._checks import positive_number as positive
+from ._base import Controller, check_target, wrap_angle
 from .cascaded import MIN_LIFT
 
 __all__ = ["FigureEight", "figure_eight", "flat_state_and_input", "FlatnessTracker"]

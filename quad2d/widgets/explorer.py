@@ -15,7 +15,7 @@ import numbers
 import ipywidgets
 import numpy as np
 
-from .._checks import as_float_array, check_finite, check_params
+from .._checks import STATE_LABELS, as_vector, check_params
 from ..simulate import ALL_METHODS as METHODS
 from ..params import Params
 from ..simulate import Trajectory, simulate
@@ -111,12 +111,7 @@ class Explorer(ipywidgets.VBox):
             raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
         if not isinstance(n, numbers.Integral) or isinstance(n, bool) or n < 2:
             raise ValueError(f"n must be an integer of at least 2 samples, got {n!r}")
-        x0 = np.zeros(6) if x0 is None else as_float_array(x0, "x0")
-        if x0.shape != (6,):
-            raise ValueError(
-                f"x0 must have shape (6,) holding [y, z, phi, y_dot, z_dot, phi_dot], got {x0.shape}"
-            )
-        check_finite(x0, "x0")
+        x0 = np.zeros(6) if x0 is None else as_vector(x0, 6, "x0", STATE_LABELS)
         self.params = params
         self.n = int(n)
         self.x0 = x0
