@@ -11,7 +11,8 @@ by :func:`quad2d.simulate` with ``ground=True``:
   put, and it takes off as soon as the thrust's vertical part exceeds its weight;
 * each arrival on the ground is a ``"touchdown"`` :class:`Event` with the time
   and speed of impact (interpolated within the step), each departure a
-  ``"takeoff"``.
+  ``"takeoff"``; a vehicle that starts at z = 0 counts as resting on the
+  ground, whatever its initial velocity.
 """
 
 from __future__ import annotations
