@@ -53,6 +53,8 @@ __all__ = [
     "newton_euler",
     "state_space",
     "to_state_symbols",
+    "latex",
+    "show",
     "parameter_values",
     "lambdify_dynamics",
 ]
@@ -225,6 +227,45 @@ def to_state_symbols(expr):
     m*yddot + phidot
     """
     return expr.subs(_state_map())
+
+
+def latex(expr, symbol_names=None) -> str:
+    """LaTeX of an expression of the model, with dots for time derivatives.
+
+    Parameters
+    ----------
+    expr : sympy expression
+        In ``y(t)``, ``z(t)``, ``phi(t)`` and their derivatives, or in plain symbols.
+    symbol_names : dict, optional
+        Extra ``{symbol: "LaTeX"}`` names, passed to :func:`sympy.latex`.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> s = symbols()
+    >>> print(latex(s.m * s.z.diff(s.t, 2)))
+    m \\ddot{z}
+    """
+    return sm.latex(to_state_symbols(expr), symbol_names=symbol_names or {})
+
+
+def show(*equations, tex=latex) -> None:
+    """Display equations in a notebook, one per line, aligned at their equals signs.
+
+    Parameters
+    ----------
+    *equations : sympy.Eq
+        The equations to display.
+    tex : callable, optional
+        ``expr -> str`` used for each side (:func:`latex` by default).
+    """
+    from IPython.display import Math, display
+
+    rows = [tex(eq.lhs) + " &= " + tex(eq.rhs) for eq in equations]
+    display(Math(r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"))
 
 
 @lru_cache(maxsize=None)
