@@ -71,3 +71,11 @@ def as_vector(value, size: int, name: str, labels: str, extra: str = "") -> np.n
         raise ValueError(f"{name} must have shape ({size},) holding {labels}{extra}, got shape {arr.shape}")
     check_finite(arr, name)
     return arr
+
+
+def as_input(u, name: str = "u") -> np.ndarray:
+    """Return an input ``[u1, u2]`` (shape (..., 2), N) as a finite float array, or raise."""
+    u = as_float_array(u, name)
+    check_last_axis(u, 2, name, "[u1, u2] = [F1 + F2, F1 - F2]")
+    check_finite(u, name)
+    return u

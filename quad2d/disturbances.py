@@ -18,10 +18,6 @@ from ._checks import as_float_array, as_vector, positive_number
 __all__ = ["one_minus_cosine_gust", "steady_wind", "combine_winds", "force_pulse"]
 
 
-def _vector(value, name: str, size: int, labels: str) -> np.ndarray:
-    return as_vector(value, size, name, labels)
-
-
 def steady_wind(velocity) -> Callable[[float], np.ndarray]:
     """A wind that always blows with the same velocity.
 
@@ -40,7 +36,7 @@ def steady_wind(velocity) -> Callable[[float], np.ndarray]:
     >>> steady_wind([3.0, 0.0])(12.5)
     array([3., 0.])
     """
-    w = _vector(velocity, "velocity", 2, "[w_y, w_z] in m/s")
+    w = as_vector(velocity, 2, "velocity", "[w_y, w_z] in m/s")
     return lambda t: w.copy()
 
 
@@ -72,7 +68,7 @@ def one_minus_cosine_gust(peak, t_start, duration) -> Callable[[float], np.ndarr
     >>> w(0.5).tolist(), w(2.0).tolist(), w(3.5).tolist()
     ([0.0, 0.0], [4.0, 0.0], [0.0, 0.0])
     """
-    peak = _vector(peak, "peak", 2, "[w_y, w_z] in m/s")
+    peak = as_vector(peak, 2, "peak", "[w_y, w_z] in m/s")
     t_start = float(as_float_array(t_start, "t_start"))
     if not math.isfinite(t_start):
         raise ValueError(f"t_start must be finite (s), got {t_start!r}")
@@ -122,7 +118,7 @@ def force_pulse(force: Sequence[float], t_start, duration) -> Callable[[float, n
     >>> d(1.05, None).tolist(), d(2.0, None).tolist()
     ([0.0, 0.0, 0.01], [0.0, 0.0, 0.0])
     """
-    force = _vector(force, "force", 3, "[d_y, d_z, d_phi] in N, N, N m")
+    force = as_vector(force, 3, "force", "[d_y, d_z, d_phi] in N, N, N m")
     t_start = float(as_float_array(t_start, "t_start"))
     duration = positive_number(float(as_float_array(duration, "duration")), "duration", "s")
     return lambda t, x: force.copy() if t_start <= t < t_start + duration else np.zeros(3)

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from ._checks import as_float_array, check_finite, check_last_axis, check_params
+from ._checks import as_input, as_float_array, check_finite, check_last_axis, check_params
 from .params import Params
 
 __all__ = ["dynamics", "inputs_from_thrusts", "thrusts_from_inputs", "saturate"]
@@ -271,7 +271,5 @@ def saturate(u, params: Params = _DEFAULT) -> np.ndarray:
     array([5., 5.])
     """
     check_params(params)
-    u = as_float_array(u, "u")
-    check_last_axis(u, 2, "u", "[u1, u2] = [F1 + F2, F1 - F2]")
-    check_finite(u, "u")
+    u = as_input(u)
     return _saturate(u, params.F_max)

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .._checks import as_float_array, check_finite, check_last_axis, check_params
+from .._checks import as_input, as_float_array, check_finite, check_params
 from ..params import Params
 
 from ..dynamics import saturate
@@ -118,9 +118,7 @@ def allocate(u, params: Params = Params()) -> np.ndarray:
     array([7., 3.])
     """
     check_params(params)
-    u = as_float_array(u, "u")
-    check_last_axis(u, 2, "u", "[u1, u2] = [F1 + F2, F1 - F2]")
-    check_finite(u, "u")
+    u = as_input(u)
     return _allocate(u, params.F_max)
 
 
