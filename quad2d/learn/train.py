@@ -5,35 +5,33 @@ from __future__ import annotations
 import os
 import time
 
+from .presets import config
+
 __all__ = ["train", "ALGOS"]
 
 
 def _es(env_id, seed, iterations, env_kwargs, progress):
-    from .es import ESConfig, train_es
+    from .es import train_es
 
-    cfg = ESConfig() if iterations is None else ESConfig(iterations=iterations)
-    return train_es(env_id, seed, cfg, env_kwargs, progress)
+    return train_es(env_id, seed, config(env_id, "es", iterations), env_kwargs, progress)
 
 
 def _ppo(env_id, seed, iterations, env_kwargs, progress):
-    from .ppo import PPOConfig, train_ppo
+    from .ppo import train_ppo
 
-    cfg = PPOConfig() if iterations is None else PPOConfig(iterations=iterations)
-    return train_ppo(env_id, seed, cfg, env_kwargs, progress)
+    return train_ppo(env_id, seed, config(env_id, "ppo", iterations), env_kwargs, progress)
 
 
 def _bptt(env_id, seed, iterations, env_kwargs, progress):
-    from .bptt import BPTTConfig, train_bptt
+    from .bptt import train_bptt
 
-    cfg = BPTTConfig() if iterations is None else BPTTConfig(iterations=iterations)
-    return train_bptt(env_id, seed, cfg, env_kwargs, progress)
+    return train_bptt(env_id, seed, config(env_id, "bptt", iterations), env_kwargs, progress)
 
 
 def _reinforce(env_id, seed, iterations, env_kwargs, progress):
-    from .reinforce import ReinforceConfig, train_reinforce
+    from .reinforce import train_reinforce
 
-    cfg = ReinforceConfig() if iterations is None else ReinforceConfig(iterations=iterations)
-    return train_reinforce(env_id, seed, cfg, env_kwargs, progress)
+    return train_reinforce(env_id, seed, config(env_id, "reinforce", iterations), env_kwargs, progress)
 
 
 #: The learners by name.
