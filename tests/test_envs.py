@@ -24,6 +24,8 @@ MODES = [
     pytest.param({"action_mode": "rate"}, id="rate"),
     pytest.param({"action_mode": "rotors", "domain_randomisation": True}, id="rotors-dr"),
     pytest.param({"action_mode": "rate", "domain_randomisation": True}, id="rate-dr"),
+    pytest.param({"action_mode": "rotors", "domain_randomisation": True,
+                  "gusts": {"size": (0.5, 1.0), "start": (0.0, 0.2)}}, id="rotors-dr-gusts"),  # early, strong gusts
 ]
 P = Params.realistic()
 HOVER_ROTORS = 2.0 * (0.5 * P.m * P.g) / P.F_max - 1.0  # each rotor's command for hover
@@ -145,6 +147,48 @@ def test_domain_randomisation_draws_vehicles_within_the_ranges():
     assert plain.batch.params == P
 
 
+@pytest.mark.parametrize("env_id", quad2d.envs.ENV_IDS)
+def test_gusts_are_drawn_after_the_start_and_the_vehicle(env_id):
+    # Zero-size gusts push nothing: the first episode must be the one of an env without gusts, bit for bit.
+    kw = {"domain_randomisation": True, "max_steps": 40}
+    plain, gusty = gym.make(env_id, **kw).unwrapped, gym.make(env_id, gusts={"size": (0.0, 0.0)}, **kw).unwrapped
+    o1, _ = plain.reset(seed=7)
+    o2, _ = gusty.reset(seed=7)
+    assert np.array_equal(o1, o2) and plain.batch.params == gusty.batch.params
+    assert gusty.gust[3] > 0.0 and np.array_equal(plain.gust, np.zeros(4))
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        a = np.clip(HOVER_ROTORS + rng.normal(0.0, 0.2, 2), -1, 1)
+        assert all(np.array_equal(u, v) for u, v in zip(plain.step(a), gusty.step(a)))
+
+
+def test_a_gust_changes_the_momentum_by_its_impulse():
+    env = _single()
+    F = np.array([0.6, -0.4])  # N
+    # on during the control steps that start at 0.10, 0.12, ..., 0.28 s: ten steps of 0.02 s
+    env.reset(seed=0, options={"state": [0.0, 2.0, 0.0, 0.0, 0.0, 0.0], "gust": [*F, 0.09, 0.2]})
+    hover = np.array([HOVER_ROTORS, HOVER_ROTORS])
+    for _ in range(25):
+        env.step(hover)
+    np.testing.assert_allclose(env.state[3:5], F * 0.2 / P.m, rtol=1e-9, atol=1e-12)  # RK4 is exact here
+    assert env.state[5] == 0.0  # a gust has no torque
+    env.reset(seed=0, options={"state": [0.0, 2.0, 0.0, 0.0, 0.0, 0.0]})  # the next episode has none
+    for _ in range(25):
+        env.step(hover)
+    np.testing.assert_allclose(env.state[3:5], 0.0, atol=1e-12)
+
+
+def test_gusts_are_drawn_within_their_ranges():
+    envs = HoverVectorEnv(num_envs=400, gusts=True)
+    envs.reset(seed=0)
+    g = envs.gust
+    size, angle = np.hypot(g[:, 0], g[:, 1]) / (P.m * P.g), np.arctan2(g[:, 1], g[:, 0])
+    assert size.max() <= 0.3 and size.min() < 0.01 and size.max() > 0.29
+    assert np.histogram(angle, bins=4, range=(-np.pi, np.pi))[0].min() > 60  # every direction
+    assert 0.0 <= g[:, 2].min() < 0.05 and 1.95 < g[:, 2].max() <= 2.0
+    assert 0.2 <= g[:, 3].min() < 0.25 and 0.95 < g[:, 3].max() <= 1.0
+
+
 def test_seeds_give_the_same_starts_and_others_differ():
     a = _single().reset(seed=5)[0]
     assert np.array_equal(a, _single().reset(seed=5)[0])
@@ -193,11 +237,23 @@ def test_bad_actions_are_refused(action, message):
         ({"max_steps": 0}, "max_steps"),
         ({"domain_randomisation": {"mass": (1, 2)}}, "domain_randomisation"),
         ({"render_mode": "ascii"}, "render_mode"),
+        ({"gusts": {"speed": (0, 1)}}, "gusts must be"),
+        ({"gusts": {"size": (0.3, 0.1)}}, "gusts ranges"),
+        ({"gusts": {"start": (-1.0, 1.0)}}, "gusts ranges"),
+        ({"gusts": {"duration": (0.1, np.nan)}}, "gusts ranges"),
     ],
 )
 def test_bad_options_are_refused(kw, message):
     with pytest.raises(ValueError, match=message):
         quad2d.envs.HoverEnv(**kw)
+
+
+@pytest.mark.parametrize("gust", [[1.0, 0.0, 0.5], [1.0, np.nan, 0.5, 0.2], [1.0, 0.0, 0.5, -0.2]])
+def test_bad_imposed_gusts_are_refused(gust):
+    with pytest.raises(ValueError, match=r"options\['gust'\] must be"):
+        _single().reset(seed=0, options={"gust": gust})
+    with pytest.raises(ValueError, match=r"options\['gust'\] must be"):
+        HoverVectorEnv(num_envs=2).reset(seed=0, options={"gust": [gust, gust]})
 
 
 def test_unknown_id_is_refused():

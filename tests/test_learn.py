@@ -156,6 +156,14 @@ def test_bptt_gradient_matches_finite_differences(kw):
         assert grad @ d == pytest.approx(_fd_directional(loss, theta, d), rel=1e-6)
 
 
+def test_bptt_refuses_gusts_it_cannot_differentiate():
+    envs = make_vec("quad2d/Hover-v0", 2, {"gusts": True})
+    envs.reset(seed=0)
+    net = MLP((7, 4, 2))
+    with pytest.raises(ValueError, match="no gusts"):
+        episode_loss_and_gradient(net, net.init(RNG), envs, envs.state, 5)
+
+
 def test_es_smoke_run_improves_the_return():
     kw = {"max_steps": 100}
     first = []

@@ -21,7 +21,8 @@ def _single(**kw):
     return gym.make("quad2d/Race-v0", **kw).unwrapped
 
 
-@pytest.mark.parametrize("kw", [{}, {"action_mode": "rate", "domain_randomisation": True}])
+@pytest.mark.parametrize("kw", [{}, {"action_mode": "rate", "domain_randomisation": True},
+                                {"domain_randomisation": True, "gusts": {"size": (0.5, 1.0), "start": (0.0, 0.2)}}])
 def test_vector_env_gives_exactly_the_single_envs_episodes(kw):
     n, seed = 3, 5
     envs = gym.make_vec("quad2d/Race-v0", num_envs=n, vectorization_mode="vector_entry_point", max_steps=30, **kw)

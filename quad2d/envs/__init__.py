@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from .base import DOMAIN_RANDOMISATION, QuadEnv, QuadVectorEnv
+from .base import DOMAIN_RANDOMISATION, GUSTS, QuadEnv, QuadVectorEnv
 from .core import ACTION_MODES, RATE_MAX, QuadBatch
 from .hover import HoverEnv, HoverTask, HoverVectorEnv
 from .race import RaceEnv, RaceTask, RaceVectorEnv
 
 __all__ = ["HoverEnv", "HoverVectorEnv", "HoverTask", "RaceEnv", "RaceVectorEnv", "RaceTask", "QuadEnv", "QuadVectorEnv", "QuadBatch",
-           "ACTION_MODES", "RATE_MAX", "DOMAIN_RANDOMISATION", "ENV_IDS", "make", "make_vec"]
+           "ACTION_MODES", "RATE_MAX", "DOMAIN_RANDOMISATION", "GUSTS", "ENV_IDS", "make", "make_vec"]
 
 #: The registered environment ids.
 ENV_IDS = ("quad2d/Hover-v0", "quad2d/Race-v0")

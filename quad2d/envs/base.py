@@ -17,7 +17,11 @@ object with
 Episodes are truncated after ``max_steps`` actions.  Domain randomisation
 draws each episode's mass, inertia, rotor limit and drag from
 :data:`DOMAIN_RANDOMISATION` ranges (one more ``rng.random(4)`` call after the
-start state).
+start state).  Gusts (``gusts=True`` or a dict of ranges) give each episode
+one gust drawn from :data:`GUSTS` (one more ``rng.random(4)`` call, after the
+start and the vehicle): a constant force, no torque, for a while
+(:func:`gust_ranges`); ``reset(options={"gust": g})`` imposes one.  Without
+gusts nothing more is drawn, so the episodes are those of an env without them.
 
 Seeding follows Gymnasium: ``reset(seed=s)`` of a single env, and
 ``reset(seed=s)`` of a vector env gives sub-environment i the seed ``s + i``
@@ -38,7 +42,8 @@ from ..params import Params
 from .core import QuadBatch, check_action
 from .render import draw_frame
 
-__all__ = ["QuadEnv", "QuadVectorEnv", "DOMAIN_RANDOMISATION", "randomisation_ranges"]
+__all__ = ["QuadEnv", "QuadVectorEnv", "DOMAIN_RANDOMISATION", "randomisation_ranges", "GUSTS", "gust_ranges",
+           "gust_force"]
 
 #: Default domain-randomisation ranges: factors on the nominal m, I and F_max,
 #: and drag in N s/m, each drawn uniformly per episode.
@@ -73,6 +78,84 @@ def randomisation_ranges(domain_randomisation) -> np.ndarray | None:
     if not (np.all(np.isfinite(table)) and np.all(low <= high) and np.all(low[:3] > 0) and low[3] >= 0):
         raise ValueError(f"domain_randomisation ranges must be finite (low, high) pairs, positive factors, got {ranges}")
     return table
+
+
+#: Default gusts, one per episode, each drawn uniformly: the size of the force as a
+#: fraction of the nominal weight m g (its direction in the y-z plane uniform over
+#: all angles), its start time after the episode's start (s) and its length (s).
+#: The starts fall within a lap of the loop track (2.4 s time-optimal) and leave a
+#: hover episode (5 s) time to recover.
+GUSTS = {"size": (0.0, 0.3), "start": (0.0, 2.0), "duration": (0.2, 1.0)}
+
+
+def gust_ranges(gusts) -> np.ndarray | None:
+    """The (3, 2) table of ranges of a gust's size (fraction of m g), start (s) and duration (s), or None.
+
+    Parameters
+    ----------
+    gusts : bool, dict or None
+        ``False``/``None``: no gusts; ``True``: :data:`GUSTS`; a dict: those
+        ranges (keys among ``"size"``, ``"start"``, ``"duration"``, each a
+        ``(low, high)`` pair), with the defaults for the keys it leaves out.
+
+    Returns
+    -------
+    ndarray, shape (3, 2), or None
+    """
+    if gusts is None or gusts is False:
+        return None
+    ranges = dict(GUSTS)
+    if gusts is not True:
+        if not isinstance(gusts, dict) or not set(gusts) <= set(ranges):
+            raise ValueError(f"gusts must be True, False, None or a dict with keys among {sorted(ranges)}, "
+                             f"got {gusts!r}")
+        ranges.update(gusts)
+    try:
+        table = np.array([ranges[k] for k in ("size", "start", "duration")], dtype=float)
+    except (TypeError, ValueError):
+        table = np.zeros(0)
+    if table.shape != (3, 2) or not (np.all(np.isfinite(table)) and np.all(table[:, 0] <= table[:, 1])
+                                     and np.all(table[:, 0] >= 0.0)):
+        raise ValueError(f"gusts ranges must be finite (low, high) pairs with 0 <= low <= high, got {ranges}")
+    return table
+
+
+def _draw_gust(rng, ranges, nominal: Params) -> np.ndarray:
+    """One episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s) (one ``rng.random(4)`` call)."""
+    r = rng.random(4)
+    angle = 2.0 * np.pi * r[0]
+    size = (ranges[0, 0] + (ranges[0, 1] - ranges[0, 0]) * r[1]) * nominal.m * nominal.g
+    start, duration = ranges[1:, 0] + (ranges[1:, 1] - ranges[1:, 0]) * r[2:]
+    return np.array([size * np.cos(angle), size * np.sin(angle), start, duration])
+
+
+def _check_gusts(gust, shape: tuple) -> np.ndarray:
+    arr = np.array(gust, dtype=float)  # a copy
+    if arr.shape != shape or not np.all(np.isfinite(arr)) or np.any(arr[..., 3] < 0.0):
+        raise ValueError(f"options['gust'] must be finite gusts [d_y, d_z, t_start, duration] (N, N, s, s; "
+                         f"duration >= 0) of shape {shape}")
+    return arr
+
+
+def gust_force(gust, t) -> np.ndarray:
+    """The external force and torque of gusts at times t: on for ``t_start <= t < t_start + duration``.
+
+    Parameters
+    ----------
+    gust : ndarray, shape (N, 4)
+        ``[d_y, d_z, t_start, duration]`` per vehicle, N, N, s, s.
+    t : float or ndarray, shape (N,)
+        Time since each episode's start, s.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        ``[d_y, d_z, d_phi]`` (N, N, N m); a gust has no torque.
+    """
+    on = (t >= gust[:, 2]) & (t < gust[:, 2] + gust[:, 3])
+    d = np.zeros((gust.shape[0], 3))
+    d[:, :2] = np.where(on[:, None], gust[:, :2], 0.0)
+    return d
 
 
 def _draw_vehicle(rng, ranges, nominal: Params) -> np.ndarray:
@@ -114,12 +197,19 @@ class QuadEnv(gym.Env):
     domain_randomisation : bool or dict, optional
         See :func:`randomisation_ranges`.
     render_mode : {None, "rgb_array"}
+    gusts : bool or dict, optional
+        A gust per episode (see :func:`gust_ranges`).
+
+    Attributes
+    ----------
+    gust : ndarray, shape (4,)
+        The episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s); zeros: none.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
     def __init__(self, task, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
-                 domain_randomisation=None, render_mode=None):
+                 domain_randomisation=None, render_mode=None, gusts=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.task = task
@@ -127,6 +217,9 @@ class QuadEnv(gym.Env):
                                _check_whole(substeps, "substeps"))
         self.max_steps = _check_whole(max_steps, "max_steps")
         self.ranges = randomisation_ranges(domain_randomisation)
+        self.gust_ranges = gust_ranges(gusts)
+        self.gust = np.zeros(4)
+        self._gusty = self.gust_ranges is not None  # whether the steps apply gusts (also once one is imposed)
         self.render_mode = render_mode
         self.observation_space = task.observation_space
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
@@ -150,7 +243,10 @@ class QuadEnv(gym.Env):
             Seeds the environment's generator.
         options : dict, optional
             ``{"state": x0}`` starts from the state x0 (6,) instead of a
-            random one (the generator draws the start all the same).
+            random one (the generator draws the start all the same);
+            ``{"gust": g}`` imposes the gust ``g = [d_y, d_z, t_start,
+            duration]`` (N, N, s, s) on this episode (drawn all the same
+            when gusts are on).
 
         Returns
         -------
@@ -163,6 +259,11 @@ class QuadEnv(gym.Env):
             x0 = _check_states(options["state"], (6,))
         if self.ranges is not None:
             self.batch.set_params([0], _draw_vehicle(self.np_random, self.ranges, self.batch.nominal)[None])
+        self.gust = np.zeros(4)
+        if self.gust_ranges is not None:
+            self.gust = _draw_gust(self.np_random, self.gust_ranges, self.batch.nominal)
+        if options and "gust" in options:
+            self.gust, self._gusty = _check_gusts(options["gust"], (4,)), True
         self.batch.set_state(np.array([0]), x0[None])
         self.batch.u = np.zeros((1, 2))
         self._elapsed = 0
@@ -170,6 +271,8 @@ class QuadEnv(gym.Env):
 
     def step(self, action):
         a = check_action(action, (2,))[None]
+        if self._gusty:
+            self.batch.d = gust_force(self.gust[None], self._elapsed * self.batch.control_period)
         self.batch.advance(a)
         self._elapsed += 1
         obs = self.task.observe(self.batch)[0]
@@ -204,14 +307,21 @@ class QuadVectorEnv(VectorEnv):
         The task.
     num_envs : int
         Number of sub-environments N.
-    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode : see QuadEnv
+    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, gusts : see QuadEnv
         As for :class:`QuadEnv` (``render_mode`` must be None).
+
+    Attributes
+    ----------
+    gust : ndarray, shape (N, 4)
+        Each sub-environment's gust of its present episode (see :class:`QuadEnv`).
+    final_states : ndarray, shape (N, 6)
+        Last state of each sub-environment's latest finished episode.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(self, task, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
-                 domain_randomisation=None, render_mode=None):
+                 domain_randomisation=None, render_mode=None, gusts=None):
         if render_mode is not None:
             raise ValueError("the vector environments do not render; use the single env with render_mode='rgb_array'")
         self.num_envs = _check_whole(num_envs, "num_envs")
@@ -220,6 +330,9 @@ class QuadVectorEnv(VectorEnv):
                                _check_whole(substeps, "substeps"))
         self.max_steps = _check_whole(max_steps, "max_steps")
         self.ranges = randomisation_ranges(domain_randomisation)
+        self.gust_ranges = gust_ranges(gusts)
+        self.gust = np.zeros((self.num_envs, 4))
+        self._gusty = self.gust_ranges is not None
         self.render_mode = None
         self.single_observation_space = task.observation_space
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
@@ -227,7 +340,6 @@ class QuadVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._rngs = None
-        #: Last state (N, 6) of each sub-environment's latest finished episode.
         self.final_states = np.full((self.num_envs, 6), np.nan)
 
     @property
@@ -251,13 +363,17 @@ class QuadVectorEnv(VectorEnv):
         """New episodes for the sub-environments ``index``, each from its own generator."""
         starts = np.empty((len(index), 6))
         vehicles = np.empty((len(index), 4)) if self.ranges is not None else None
+        gusts = np.zeros((len(index), 4))
         for j, i in enumerate(index):
             rng = self._rngs[i]
             starts[j] = self.task.sample_start(rng)
             if vehicles is not None:
                 vehicles[j] = _draw_vehicle(rng, self.ranges, self.batch.nominal)
+            if self.gust_ranges is not None:
+                gusts[j] = _draw_gust(rng, self.gust_ranges, self.batch.nominal)
         if vehicles is not None:
             self.batch.set_params(index, vehicles)
+        self.gust[index] = gusts
         self.batch.set_state(index, starts)
         self._elapsed[index] = 0
 
@@ -270,7 +386,9 @@ class QuadVectorEnv(VectorEnv):
             Sub-environment i gets ``seed + i`` (or ``seed[i]``).
         options : dict, optional
             ``{"state": x0}`` starts from the states x0 (N, 6) instead of
-            random ones (the generators draw the starts all the same).
+            random ones (the generators draw the starts all the same);
+            ``{"gust": g}`` imposes the gusts g (N, 4) on these episodes
+            (see :meth:`QuadEnv.reset`).
 
         Returns
         -------
@@ -282,6 +400,8 @@ class QuadVectorEnv(VectorEnv):
         self._restart(np.arange(self.num_envs))
         if options and "state" in options:
             self.batch.set_state(np.arange(self.num_envs), _check_states(options["state"], (self.num_envs, 6)))
+        if options and "gust" in options:
+            self.gust, self._gusty = _check_gusts(options["gust"], (self.num_envs, 4)), True
         self.batch.u = np.zeros((self.num_envs, 2))
         return self.task.observe(self.batch), self._infos(self.task.info(self.batch))
 
@@ -295,6 +415,8 @@ class QuadVectorEnv(VectorEnv):
 
     def step(self, actions):
         a = check_action(actions, (self.num_envs, 2))
+        if self._gusty:
+            self.batch.d = gust_force(self.gust, self._elapsed * self.batch.control_period)
         self.batch.advance(a)
         self._elapsed += 1
         obs = self.task.observe(self.batch)

@@ -21,6 +21,11 @@ Action modes (each component in [-1, 1]):
   gain of chapter 7's attitude loop (:class:`quad2d.control.CascadedPD`'s
   ``kd_phi``, N s/rad): ``u2 = kd_phi (phi_dot_des - phi_dot)``; then
   :func:`quad2d.control.allocate` keeps the torque first within the rotor limits.
+
+External force and torque: :attr:`QuadBatch.d`, ``None`` (none) or an (N, 3)
+array of ``[d_y, d_z, d_phi]`` per vehicle (N, N, N m), is added in the field
+(:func:`quad2d.dynamics._field`) over the whole next control period; the
+environments set it from their gusts (:mod:`quad2d.envs.base`) before each step.
 """
 
 from __future__ import annotations
@@ -105,6 +110,9 @@ class QuadBatch:
         ``y, z, phi, y_dot, z_dot, phi_dot`` (m, m, rad, m/s, m/s, rad/s).
     params : Params
         Per-vehicle parameters in use (or the nominal ones for every vehicle).
+    d : ndarray, shape (N, 3), or None
+        External force and torque ``[d_y, d_z, d_phi]`` on each vehicle (N, N,
+        N m), held over the next :meth:`advance`; None: none.
     """
 
     def __init__(self, n: int, params: Params, action_mode: str = "rotors", dt: float = 0.01, substeps: int = 2):
@@ -126,6 +134,7 @@ class QuadBatch:
         self._columns: np.ndarray | None = None
         self.x = tuple(np.zeros(self.n) for _ in range(6))
         self._u = (np.zeros(self.n), np.zeros(self.n))
+        self.d: np.ndarray | None = None
 
     @property
     def control_period(self) -> float:
@@ -205,9 +214,10 @@ class QuadBatch:
         p = self.params
         assert p.F_max is not None  # checked in __init__; set_params keeps the limits numbers
         step, dt, x = self._step, self.dt, self.x
+        d = None if self.d is None else (self.d[:, 0], self.d[:, 1], self.d[:, 2])
         if self.action_mode == "rotors":
             u1, u2 = self._rotor_input(action)
-            f = _field((u1, u2), p)  # within the limits by construction: no clipping needed
+            f = _field((u1, u2), p, d)  # within the limits by construction: no clipping needed
             for _ in range(self.substeps):
                 x = step(f, x, dt)
             self._u = (u1, u2)
@@ -217,6 +227,6 @@ class QuadBatch:
             for _ in range(self.substeps):
                 u2 = self.kd_phi * (rate_des - x[5])
                 u = _saturate(_allocate(np.stack([u1, u2], axis=-1), p.F_max), p.F_max)
-                x = step(_field((u[:, 0], u[:, 1]), p), x, dt)
+                x = step(_field((u[:, 0], u[:, 1]), p, d), x, dt)
             self._u = (u[:, 0], u[:, 1])
         self.x = x

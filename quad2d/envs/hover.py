@@ -169,12 +169,14 @@ class HoverEnv(QuadEnv):
     render_mode : {None, "rgb_array"}
     target : (float, float)
         Target position, m.
+    gusts : bool or dict, optional
+        A gust per episode (see :data:`quad2d.envs.GUSTS`).
     """
 
     def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
-                 domain_randomisation=None, render_mode=None, target=TARGET):
+                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None):
         super().__init__(HoverTask(target), params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode)
+                         domain_randomisation, render_mode, gusts)
 
 
 class HoverVectorEnv(QuadVectorEnv):
@@ -184,11 +186,11 @@ class HoverVectorEnv(QuadVectorEnv):
     ----------
     num_envs : int
         Number of sub-environments N.
-    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, target : see HoverEnv
+    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, target, gusts : see HoverEnv
         As for :class:`HoverEnv` (``render_mode`` must be None).
     """
 
     def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
-                 domain_randomisation=None, render_mode=None, target=TARGET):
+                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None):
         super().__init__(HoverTask(target), num_envs, params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode)
+                         domain_randomisation, render_mode, gusts)

@@ -29,6 +29,9 @@ Reward (per action)
 Termination
     A crash (a post touched, part of the vehicle below ground, the centre out
     of the arena), or ``laps`` laps completed.
+Disturbances
+    ``domain_randomisation=True`` and ``gusts=True`` as in every quad2d env
+    (:mod:`quad2d.envs.base`): per-episode vehicles and a gust per episode.
 Info
     ``gates_passed`` (in the episode), ``laps`` (completed) and ``crashed``.
 
@@ -211,12 +214,14 @@ class RaceEnv(QuadEnv):
         The track (default ``"loop"``).
     laps : int
         Laps per episode.
+    gusts : bool or dict, optional
+        A gust per episode (see :data:`quad2d.envs.GUSTS`).
     """
 
     def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=500,
-                 domain_randomisation=None, render_mode=None, track="loop", laps=1):
+                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None):
         super().__init__(RaceTask(track, laps), params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode)
+                         domain_randomisation, render_mode, gusts)
 
     def reset(self, *, seed=None, options=None):
         """Start an episode (see :meth:`QuadEnv.reset`).
@@ -243,14 +248,14 @@ class RaceVectorEnv(QuadVectorEnv):
     ----------
     num_envs : int
         Number of sub-environments N.
-    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, track, laps : see RaceEnv
+    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, track, laps, gusts : see RaceEnv
         As for :class:`RaceEnv` (``render_mode`` must be None).
     """
 
     def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=500,
-                 domain_randomisation=None, render_mode=None, track="loop", laps=1):
+                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None):
         super().__init__(RaceTask(track, laps), num_envs, params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode)
+                         domain_randomisation, render_mode, gusts)
 
     def _restart(self, index: np.ndarray) -> None:
         super()._restart(index)

@@ -119,6 +119,8 @@ def episode_loss_and_gradient(net, theta, envs, x0, horizon: int) -> tuple:
     batch, task = envs.batch, envs.task
     if batch.action_mode != "rotors":
         raise ValueError("BPTT learns rotor actions: use action_mode='rotors'")
+    if envs.gust_ranges is not None:
+        raise ValueError("BPTT differentiates the model without external forces: it takes no gusts")
     B = x0.shape[0]
     batch.set_state(np.arange(B), x0)
     F_max = np.asarray(batch.params.F_max)
