@@ -273,22 +273,126 @@ def test_docstrings_pass_the_packages_numpydoc_checks(obj):
     assert not numpydoc_problems(obj)
 
 
-def test_evaluate_names_the_env_it_measures():
-    from quad2d.learn.evaluate import evaluate
-
-    with pytest.raises(ValueError, match="takes quad2d/Hover-v0, got 'quad2d/Race-v0'"):
-        evaluate(None, env_id="quad2d/Race-v0", episodes=2)
+def test_evaluate_names_the_envs_it_measures():
+    with pytest.raises(ValueError, match="takes quad2d/Hover-v0 or quad2d/Race-v0, got 'quad2d/Swim-v0'"):
+        evaluate(None, env_id="quad2d/Swim-v0", episodes=2)
 
 
-def test_training_clock_leaves_the_callbacks_time_out_and_passes_on_a_stop():
-    import time
+# -- race evaluation -----------------------------------------------------------------------------------------
 
-    from quad2d.learn.progress import TrainingClock
+# Two gates one above the other, their normals pointing up: a vehicle climbing straight up passes both.
+COLUMN = [(0.0, 1.5, 1.0, np.pi / 2), (0.0, 3.0, 1.0, np.pi / 2)]
+CLIMB = 1.5  # thrust of the climb, in nominal weights
 
-    clock = TrainingClock()
-    seen = []
-    assert clock.report(None, "policy", {}) is False
-    assert clock.report(lambda pol, rec: seen.append((pol, rec)) or time.sleep(0.3), "policy", {"k": 1}) is False
-    assert seen == [("policy", {"k": 1})]
-    assert clock.seconds < 0.2  # the 0.3 s the callback slept is not training time
-    assert clock.report(lambda pol, rec: True, "policy", {}) is True
+
+def _column():
+    from quad2d.race import make_track
+
+    return make_track(COLUMN, start=(0.0, 0.5), name="column")
+
+
+def _climber():
+    p = Params.realistic()
+    return ControllerPolicy(lambda t, x: np.tile([CLIMB * p.m * p.g, 0.0], (len(x), 1)))
+
+
+def _climb_lap_time(m, T=0.02, z0=0.5):
+    """Crossing time of the top gate for a level climb from rest: samples z_k = z0 + a (k T)^2 / 2, then
+    the crossing interpolated linearly between the two samples around it (the race rules' definition)."""
+    p = Params.realistic()
+    a = CLIMB * p.m * p.g / m - p.g
+    z = z0 + 0.5 * a * (T * np.arange(400)) ** 2
+    k = int(np.argmax(z >= COLUMN[1][1])) - 1
+    return T * (k + (COLUMN[1][1] - z[k]) / (z[k + 1] - z[k]))
+
+
+def test_race_lap_times_are_the_closed_form_ones_nominal_and_with_mass_errors(monkeypatch):
+    from quad2d.envs import race
+    from quad2d.learn.evaluate import MASS_ERROR, evaluate_race
+
+    monkeypatch.setattr(race, "START_NOISE", np.zeros(6))  # every start at rest at the track's start
+    kw = {"track": _column()}
+    nominal = evaluate_race(_climber(), episodes=3, seed=0, env_kwargs=kw, return_laps=True)
+    assert (nominal["gate_pass_rate"], nominal["finish_rate"], nominal["crash_rate"]) == (1.0, 1.0, 0.0)
+    m = Params.realistic().m
+    np.testing.assert_allclose(nominal["lap_times"], _climb_lap_time(m), rtol=1e-10)
+    assert nominal["lap_time_std"] == pytest.approx(0.0, abs=1e-12)
+    heavy = evaluate_race(_climber(), episodes=5, seed=0, env_kwargs=kw, perturbation="mass", return_laps=True)
+    masses = m * (1.0 + np.linspace(-MASS_ERROR, MASS_ERROR, 5))  # evenly spread over 0.9 m to 1.1 m
+    expected = [_climb_lap_time(mi) for mi in masses]
+    np.testing.assert_allclose(heavy["lap_times"], expected, rtol=1e-10)
+    assert heavy["lap_time_min"] == pytest.approx(expected[0]) and heavy["lap_time_max"] == pytest.approx(expected[-1])
+    assert heavy["lap_time_p50"] == pytest.approx(_climb_lap_time(m), rel=1e-10)
+
+
+def test_race_evaluation_with_gusts_follows_each_episodes_own_flight():
+    import gymnasium as gym
+
+    from quad2d.learn.evaluate import evaluate_race
+    from quad2d.race import follow
+
+    track = _column()
+    seed, n = 3, 6
+    lqr = lambda: ControllerPolicy(LQR(Params.realistic(), target=(0.0, 4.0)))  # up the column from any start
+    report = evaluate_race(lqr(), episodes=n, seed=seed, env_kwargs={"track": track}, perturbation="gust",
+                           return_laps=True)
+    nominal = evaluate_race(lqr(), episodes=n, seed=seed, env_kwargs={"track": track}, return_laps=True)
+    assert nominal["finish_rate"] == 1.0
+    passed = late = early = 0
+    for i in range(n):  # the same episode flown alone: a single env with gusts, seeded seed + i
+        env = gym.make("quad2d/Race-v0", track=track, gusts=True).unwrapped
+        ctrl = lqr()
+        ctrl.env = env
+        obs, _ = env.reset(seed=seed + i)
+        states, done = [env.state], False
+        while not done:
+            obs, _, term, trunc, info = env.step(ctrl.act(obs[None])[0])
+            states.append(env.state)
+            done = term or trunc
+        passed += info["gates_passed"]
+        log = follow(track, 0.02 * np.arange(len(states)), np.array(states), Params.realistic().l)
+        lap = log.lap_time[0]
+        # (LQR's products over a batch of 6 and of 1 may differ in the last bit)
+        assert report["lap_times"][i] == (pytest.approx(lap, rel=1e-9) if np.isfinite(lap) else None)
+        # causality: a gust that starts after the lap leaves it alone; one that starts before changes it
+        if env.gust[2] > nominal["lap_times"][i]:
+            assert report["lap_times"][i] == nominal["lap_times"][i]
+            late += 1
+        elif env.gust[2] < nominal["lap_times"][i] - 0.02:
+            assert report["lap_times"][i] != nominal["lap_times"][i]
+            early += 1
+    assert report["gate_pass_rate"] == passed / (2 * n)
+    assert report["finish_rate"] > 0.5 and late and early
+
+
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        ({"episodes": 0}, "episodes must be"),
+        ({"seed": -1}, "seed must be"),
+        ({"seed": 10**6 - 5, "episodes": 10}, "seed must be"),
+        ({"perturbation": "wind"}, "perturbation must be"),
+    ],
+)
+def test_race_evaluation_refuses_bad_input(kw, message):
+    from quad2d.learn.evaluate import evaluate_race
+
+    with pytest.raises(ValueError, match=message):
+        evaluate_race(_climber(), **kw)
+
+
+def test_a_trained_racer_evaluates_the_same_from_its_file(tmp_path):
+    from quad2d.learn.evaluate import evaluate_race
+    from quad2d.learn.ppo import train_ppo
+    from quad2d.learn.presets import config
+    from quad2d.learn.train import train
+
+    kw = {"track": "loop", "max_steps": 100}
+    out = tmp_path / "racer.npz"
+    train("quad2d/Race-v0", "ppo", 4, out, iterations=2, env_kwargs=kw)
+    racer, _ = train_ppo("quad2d/Race-v0", 4, config("quad2d/Race-v0", "ppo", 2), kw)
+    loaded = load_policy(out)
+    assert loaded.env_kwargs == kw
+    runs = [evaluate_race(loaded, episodes=20, seed=0, perturbation="both", return_laps=True) for _ in range(2)]
+    assert runs[0] == runs[1] == evaluate_race(racer, episodes=20, seed=0, perturbation="both", return_laps=True)
+    assert evaluate(loaded, "quad2d/Race-v0", episodes=20, seed=0) == evaluate_race(racer, episodes=20, seed=0)

@@ -3,7 +3,8 @@
 * :class:`MLP` (:mod:`quad2d.learn.mlp`), :class:`Policy` and :func:`load_policy`
   (``.npz`` files), :class:`Adam`;
 * :func:`train_es`: evolution strategies (policy search);
-* :func:`evaluate`: success rate over many unseen starts.
+* :func:`evaluate`: success rate over many unseen starts; :func:`evaluate_race`:
+  gates, crashes and lap times on ``quad2d/Race-v0``, nominal or perturbed.
 
 The learners use the environments of :mod:`quad2d.envs` (which import
 gymnasium); ``import quad2d.learn`` itself needs NumPy only.
@@ -12,8 +13,9 @@ Command line: ``python -m quad2d.learn train ...`` and ``python -m quad2d.learn 
 
 from .adam import Adam
 from .es import ESConfig, train_es
-from .evaluate import ControllerPolicy, evaluate
+from .evaluate import ControllerPolicy, evaluate, evaluate_race
 from .mlp import MLP
 from .policy import Policy, load_policy
 
-__all__ = ["MLP", "Adam", "Policy", "load_policy", "ESConfig", "train_es", "evaluate", "ControllerPolicy"]
+__all__ = ["MLP", "Adam", "Policy", "load_policy", "ESConfig", "train_es", "evaluate", "evaluate_race",
+           "ControllerPolicy"]

@@ -1,11 +1,14 @@
-"""Evaluating a policy on many episodes at once, and the success criterion.
+"""Evaluating a policy on many episodes at once: hover success, race laps.
 
 :func:`evaluate` runs one episode in each of N sub-environments of the
 native vector env (seeds ``seed, seed + 1, ...``: evaluation seeds below
 :data:`TRAIN_SEED_BASE`, so never the starts the learners trained on) and
 reports the success rate, the mean return and percentiles of the final
-distance to the target.  A classical controller (e.g. LQR) is evaluated on
-the same starts through :class:`ControllerPolicy`.
+distance to the target.  On ``quad2d/Race-v0`` it hands over to
+:func:`evaluate_race`: one lap per episode, nominal or perturbed (mass, gust),
+with the gate pass, crash and finish rates and the lap-time distribution.  A
+classical controller (e.g. LQR) is evaluated on the same starts through
+:class:`ControllerPolicy`.
 """
 
 from __future__ import annotations
@@ -14,10 +17,17 @@ import numpy as np
 
 from ._threads import one_blas_thread
 
-__all__ = ["evaluate", "rollout", "ControllerPolicy", "TRAIN_SEED_BASE", "make_vec"]
+__all__ = ["evaluate", "evaluate_race", "rollout", "ControllerPolicy", "TRAIN_SEED_BASE", "PERTURBATIONS",
+           "MASS_ERROR", "make_vec"]
 
 #: Training draws its start seeds at or above this; evaluation seeds lie below it.
 TRAIN_SEED_BASE = 10**6
+#: The perturbations :func:`evaluate_race` knows.
+PERTURBATIONS = ("none", "mass", "gust", "both")
+#: Largest relative mass error of the ``"mass"`` perturbation (0.1: the masses spread over 0.9 m to 1.1 m).
+MASS_ERROR = 0.1
+#: Options of the environment that set training conditions; a race evaluation sets its own.
+_TRAINING_ONLY = ("domain_randomisation", "gusts")
 
 
 def make_vec(env_id: str, num_envs: int, env_kwargs=None):
@@ -42,7 +52,9 @@ class ControllerPolicy:
     """A quad2d controller (``u = ctrl(t, x)``) acting through a vector env's rotor actions.
 
     It reads the true states from the env and converts the thrusts it asks
-    for into rotor commands in [-1, 1] (``action_mode="rotors"`` only).
+    for into rotor commands in [-1, 1] (``action_mode="rotors"`` only).  The
+    time ``t`` it passes is that of the episodes started by the last reset
+    (s; the episodes of an evaluation run in step).
 
     Parameters
     ----------
@@ -65,7 +77,7 @@ class ControllerPolicy:
         batch = self.env.batch
         if batch.action_mode != "rotors":
             raise ValueError("ControllerPolicy needs action_mode='rotors'")
-        u = self.controller(0.0, batch.state)
+        u = self.controller(float(np.max(self.env._elapsed)) * batch.control_period, batch.state)
         F = np.stack([0.5 * (u[:, 0] + u[:, 1]), 0.5 * (u[:, 0] - u[:, 1])], axis=-1)
         return np.clip(2.0 * F / np.asarray(batch.params.F_max)[..., None] - 1.0, -1.0, 1.0)
 
@@ -87,8 +99,10 @@ def rollout(policy, envs, seed, record: bool = False):
     Returns
     -------
     dict
-        ``return`` (N,), ``position_error`` and ``speed`` at the end (m, m/s),
-        ``crashed`` (N,) bool, ``steps`` (N,), and ``states``/``inputs`` with ``record``.
+        ``return`` (N,), the task's info at the end of each episode (Hover:
+        ``position_error`` and ``speed``, m and m/s; Race: ``gates_passed``,
+        ``laps``), ``crashed`` (N,) bool (terminated: for Race, a crash or the laps done), ``steps``
+        (N,), and ``states``/``inputs`` with ``record``.
     """
     if isinstance(policy, ControllerPolicy):
         policy.env = envs
@@ -96,7 +110,7 @@ def rollout(policy, envs, seed, record: bool = False):
     obs, _ = envs.reset(seed=seed)
     alive = np.ones(n, dtype=bool)
     ret = np.zeros(n)
-    final = {"position_error": np.zeros(n), "speed": np.zeros(n)}
+    final: dict = {}  # the task's info at each episode's end
     crashed = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
     states, inputs = [envs.state], []
@@ -106,15 +120,16 @@ def rollout(policy, envs, seed, record: bool = False):
         steps += alive
         done = alive & (term | trunc)
         if done.any():
-            for k in final:
-                final[k] = np.where(done, infos["final_info"][k], final[k])
+            for k, v in infos["final_info"].items():
+                if not k.startswith("_"):
+                    final[k] = np.where(done, v, final.get(k, np.zeros(n)))
         crashed |= done & term
         if record:  # the state where an episode ended, not the next start
             x_now = np.where(done[:, None], envs.final_states, envs.state)
             states.append(np.where(alive[:, None], x_now, states[-1]))
             inputs.append(np.where(alive[:, None], envs.batch.u, 0.0))
         alive &= ~done
-    out = {"return": ret, "crashed": crashed, "steps": steps, **final}
+    out = {**final, "return": ret, "crashed": crashed, "steps": steps}
     if record:
         out["states"], out["inputs"] = np.stack(states), np.stack(inputs)
     return out
@@ -126,6 +141,7 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
 
     Success (Hover): at the end of the episode within 5 cm of the target and
     below 0.1 m/s, with no crash (:func:`quad2d.envs.hover.success`).
+    ``quad2d/Race-v0`` is evaluated by :func:`evaluate_race` (nominal).
 
     Parameters
     ----------
@@ -145,16 +161,18 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
     -------
     dict
         ``success_rate``, ``crash_rate``, ``mean_return``, ``episodes``, ``seed``
-        and ``final_error_p50``/``p90``/``p99`` (m), JSON-ready floats.
+        and ``final_error_p50``/``p90``/``p99`` (m), JSON-ready floats (Race:
+        those of :func:`evaluate_race`).
     """
     from ..envs.hover import success
 
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
         raise ValueError(f"episodes must be a whole number >= 1, got {episodes!r}")
+    if env_id == "quad2d/Race-v0":
+        return evaluate_race(policy, episodes, seed, env_kwargs)
     if env_id != "quad2d/Hover-v0":
-        raise ValueError(
-            f"evaluate measures hover success (final distance and speed), so it takes quad2d/Hover-v0, got {env_id!r}"
-        )
+        raise ValueError(f"evaluate measures hover success or race laps: it takes quad2d/Hover-v0 or quad2d/Race-v0, "
+                         f"got {env_id!r}")
     envs = make_vec(env_id, int(episodes), env_kwargs)
     res = rollout(policy, envs, int(seed))
     ok = success(res["position_error"], res["speed"], res["crashed"])
@@ -165,3 +183,122 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
         "mean_return": float(res["return"].mean()),
         "final_error_p50": float(p50), "final_error_p90": float(p90), "final_error_p99": float(p99),
     }
+
+
+def _race_env_kwargs(env_kwargs, perturbation) -> dict:
+    """The race env's options for an evaluation: one lap, the nominal vehicle, a gust if asked."""
+    kw = {k: v for k, v in dict(env_kwargs or {}).items() if k not in _TRAINING_ONLY}
+    kw["laps"] = 1
+    if perturbation in ("gust", "both"):
+        kw["gusts"] = True
+    return kw
+
+
+def _stats(values: np.ndarray, prefix: str) -> dict:
+    """Mean, std, p10/p50/p90, min and max of values (None for each if there are none), JSON-ready."""
+    names = ("mean", "std", "p10", "p50", "p90", "min", "max")
+    if values.size == 0:
+        return {f"{prefix}_{k}": None for k in names}
+    p10, p50, p90 = np.percentile(values, [10, 50, 90])
+    numbers = (values.mean(), values.std(), p10, p50, p90, values.min(), values.max())
+    return {f"{prefix}_{k}": float(v) for k, v in zip(names, numbers)}
+
+
+@one_blas_thread
+def evaluate_race(policy, episodes: int = 100, seed: int = 0, env_kwargs=None, perturbation=None,
+                  return_laps: bool = False) -> dict:
+    """Fly one lap from each of ``episodes`` unseen starts of ``quad2d/Race-v0``: gates, crashes, lap times.
+
+    Episode i starts from the env's own start noise with seed ``seed + i``
+    (below :data:`TRAIN_SEED_BASE`), lasts until the lap is done, a crash or
+    the time limit, and its states at every control step are put through
+    :func:`quad2d.race.follow`: a lap's time runs from the start to the
+    passing of the lap's last gate, interpolated within the step (as
+    :attr:`quad2d.race.RaceLog.lap_time` and
+    :attr:`quad2d.race.OptimalLap.lap_time`).
+
+    The environment's options are those given (or the policy's own), with
+    ``laps = 1`` and without the training conditions
+    ``domain_randomisation`` and ``gusts``: the vehicle is the nominal one
+    unless a perturbation says otherwise.
+
+    Parameters
+    ----------
+    policy : object
+        Has ``act(obs) -> actions`` (a :class:`~quad2d.learn.policy.Policy`
+        or a :class:`ControllerPolicy`).
+    episodes : int
+        Number of episodes (laps attempted), one per sub-environment.
+    seed : int
+        First seed; ``0 <= seed`` and ``seed + episodes <= TRAIN_SEED_BASE``.
+    env_kwargs : dict, optional
+        Environment options (track, action mode, ...); default: the policy's
+        ``env_kwargs`` (none for a controller).
+    perturbation : {None, "none", "mass", "gust", "both"}
+        ``"mass"``: episode i's vehicle has the mass ``m (1 + e_i)``, the
+        errors ``e_i`` evenly spaced from ``-MASS_ERROR`` to ``+MASS_ERROR``
+        (0.9 m to 1.1 m; one episode: 0.9 m), everything else nominal (the
+        policy is not told); ``"gust"``: a gust in each episode drawn from
+        :data:`quad2d.envs.GUSTS` by the episode's own generator; ``"both"``.
+    return_laps : bool
+        Also return each episode's lap time (None where no lap was finished).
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``env``, ``track``, ``episodes``, ``seed``,
+        ``perturbation``; ``gate_pass_rate`` (gates passed over the gates of
+        the laps attempted), ``crash_rate``, ``finish_rate`` (laps completed,
+        every gate in order, no crash before), ``mean_return``;
+        ``lap_time_mean``, ``_std``, ``_p10``, ``_p50``, ``_p90``, ``_min``,
+        ``_max`` (s, over the finished laps; None if none finished); and
+        ``lap_times`` (list, s or None) with ``return_laps``.
+
+    Raises
+    ------
+    ValueError
+        On a bad episode count or seed, or an unknown perturbation.
+
+    Examples
+    --------
+    A classical controller through :class:`ControllerPolicy`, or a learned racer::
+
+        report = evaluate_race(load_policy("racer.npz"), episodes=100, seed=0, perturbation="mass")
+    """
+    from ..race import follow
+
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
+        raise ValueError(f"episodes must be a whole number >= 1, got {episodes!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= TRAIN_SEED_BASE - episodes:
+        raise ValueError(f"seed must be a whole number with 0 <= seed and seed + episodes <= {TRAIN_SEED_BASE} "
+                         f"(the training starts lie above), got {seed!r}")
+    perturbation = "none" if perturbation is None else perturbation
+    if perturbation not in PERTURBATIONS:
+        raise ValueError(f"perturbation must be None or one of {list(PERTURBATIONS)}, got {perturbation!r}")
+    if env_kwargs is None:
+        env_kwargs = getattr(policy, "env_kwargs", None)
+    n = int(episodes)
+    envs = make_vec("quad2d/Race-v0", n, _race_env_kwargs(env_kwargs, perturbation))
+    batch = envs.batch
+    if perturbation in ("mass", "both"):
+        # Set before the reset, which keeps them: no domain randomisation draws vehicles here.
+        p = batch.nominal
+        factor = 1.0 + np.linspace(-MASS_ERROR, MASS_ERROR, n)
+        batch.set_params(np.arange(n), np.stack([p.m * factor, *np.broadcast_to([[p.I], [p.F_max], [p.drag]],
+                                                                                (3, n))], axis=-1))
+    res = rollout(policy, envs, int(seed), record=True)
+    track = envs.task.track
+    t = batch.control_period * np.arange(res["states"].shape[0])
+    log = follow(track, t, res["states"], batch.nominal.l)
+    lap = log.lap_time
+    finished = log.finished
+    report = {
+        "env": "quad2d/Race-v0", "track": track.name, "episodes": n, "seed": int(seed), "perturbation": perturbation,
+        "gate_pass_rate": float(np.minimum(log.passed, track.n_gates).sum() / (n * track.n_gates)),
+        "crash_rate": float(np.isfinite(log.crash_time).mean()), "finish_rate": float(finished.mean()),
+        "mean_return": float(res["return"].mean()),
+        **_stats(lap[finished], "lap_time"),
+    }
+    if return_laps:
+        report["lap_times"] = [float(v) if ok else None for v, ok in zip(lap, finished)]
+    return report
