@@ -3,14 +3,16 @@
 The learners' own defaults (:class:`~quad2d.learn.es.ESConfig`,
 :class:`~quad2d.learn.ppo.PPOConfig`, ...) are tuned on ``quad2d/Hover-v0``;
 racing needs others (longer episodes, a longer horizon).  :func:`config`
-returns the settings for a pair of environment and learner.
+returns the settings for a pair of environment and learner, :func:`env_kwargs`
+the environment options the tuned training uses.
 """
 
 from __future__ import annotations
 
+import copy
 from dataclasses import replace
 
-__all__ = ["config"]
+__all__ = ["config", "env_kwargs"]
 
 
 def _race_ppo():
@@ -20,6 +22,24 @@ def _race_ppo():
 
 
 _PRESETS = {("quad2d/Race-v0", "ppo"): _race_ppo}
+
+#: Environment options of the tuned training, per environment id.
+_ENV_KWARGS: dict = {"quad2d/Race-v0": {}}
+
+
+def env_kwargs(env_id: str) -> dict:
+    """The environment options the tuned training of ``env_id`` uses (a new dict; empty: the env's defaults).
+
+    Parameters
+    ----------
+    env_id : str
+        Environment id.
+
+    Returns
+    -------
+    dict
+    """
+    return copy.deepcopy(_ENV_KWARGS.get(env_id, {}))
 
 
 def config(env_id: str, algo: str, iterations: int | None = None):
