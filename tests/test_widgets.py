@@ -630,3 +630,208 @@ def test_explorer_status_line_has_no_negative_zero():
     assert "-0.0" not in ex.status.value
     ex.u1_slider.value = P.weight - 0.8  # a real descent keeps its sign
     assert "z = -0." in ex.status.value
+
+
+# ------------------------------------------------------------------- race
+
+from quad2d.plotting import PALETTE  # noqa: E402
+from quad2d.race import builtin_track, follow, make_track  # noqa: E402
+from quad2d.widgets import animate_race  # noqa: E402
+from quad2d.widgets.racing import MAX_RACE_FRAMES, race_payload  # noqa: E402
+
+LOOP = builtin_track("loop")
+THETA0 = 0.3  # rad before the first gate, where the racers start on their ellipse
+
+
+def _ellipse_run(period, dt, laps=1.1, params=P):
+    """A vehicle flown by hand round the loop track's ellipse y = 3 sin(theta), z = 3 - 1.8 cos(theta).
+
+    theta = 0, pi/2, pi, 3 pi/2 are the centres of the loop's four gates, each
+    crossed along its normal; theta grows at 2 pi / period (rad/s) from -THETA0,
+    and the arm lies along the velocity, so it passes the openings end on.
+    Gate k is passed at t = (k pi/2 + THETA0) / omega.
+    """
+    omega = 2 * np.pi / period
+    t = np.arange(0.0, laps * period + dt / 2, dt)
+    theta = -THETA0 + omega * t
+    y, z = 3 * np.sin(theta), 3 - 1.8 * np.cos(theta)
+    vy, vz = 3 * omega * np.cos(theta), 1.8 * omega * np.sin(theta)
+    phi = np.unwrap(np.arctan2(vz, vy))
+    x = np.column_stack([y, z, phi, vy, vz, np.gradient(phi, t)])
+    return quad2d.Trajectory(t=t, x=x, u=np.full((t.size, 2), [params.weight, 0.0]), event=None, params=params)
+
+
+def _crash_run(dt=0.01):
+    """Level, at the height of the loop's first gate's lower post (z = 0.7 m): it hits the post."""
+    t = np.arange(0.0, 2.0 + dt / 2, dt)
+    x = np.zeros((t.size, 6))
+    x[:, 0], x[:, 1], x[:, 3] = -2.0 + 2.0 * t, 0.7, 2.0
+    return quad2d.Trajectory(t=t, x=x, u=np.full((t.size, 2), [P.weight, 0.0]), event=None)
+
+
+@pytest.fixture(scope="module")
+def racers():
+    return {
+        "fast": _ellipse_run(2.0, 0.005),
+        "slow": _ellipse_run(3.0, 0.01),
+        "crash": _crash_run(),
+    }
+
+
+def test_race_payload_gates_match_the_track(racers):
+    race = animate_race(LOOP, racers).race
+    g = LOOP.arrays()
+    sent = race["track"]
+    assert sent["post_radius"] == LOOP.post_radius and sent["arena"] == list(LOOP.arena)
+    assert len(sent["gates"]) == LOOP.n_gates == 4
+    for k, gate in enumerate(sent["gates"]):
+        np.testing.assert_allclose(gate["center"], g["center"][k], atol=1e-12)
+        np.testing.assert_allclose(gate["normal"], g["normal"][k], atol=1e-12)
+        np.testing.assert_allclose(gate["posts"], g["posts"][k], atol=1e-12)
+        assert gate["width"] == LOOP.gates[k].width
+        assert np.linalg.norm(gate["normal"]) == pytest.approx(1.0)
+
+
+def test_race_pass_times_are_the_race_rules(racers):
+    race = animate_race(LOOP, racers).race
+    assert [r["name"] for r in race["racers"]] == ["fast", "slow", "crash"]
+    for sent, (name, traj) in zip(race["racers"], racers.items()):
+        log = follow(LOOP, traj.t, traj.x, traj.params.l)
+        np.testing.assert_allclose(sent["gate_times"], log.gate_times[0], rtol=0, atol=5e-7)
+        assert sent["l"] == traj.params.l
+    for sent, period in zip(race["racers"][:2], (2.0, 3.0)):
+        # the hand-made runs cross gate k at theta = k pi / 2, to within a sample's interpolation
+        omega = 2 * np.pi / period
+        expected = [(k * np.pi / 2 + THETA0) / omega for k in range(4)]
+        np.testing.assert_allclose(sent["gate_times"][:4], expected, atol=2e-3)
+        assert sent["lap_time"] == pytest.approx(sent["gate_times"][3], abs=1e-6)
+        assert sent["crash_time"] is None
+    crash = race["racers"][2]
+    log = follow(LOOP, racers["crash"].t, racers["crash"].x, P.l)
+    assert crash["gate_times"] == [] and crash["lap_time"] is None
+    assert crash["crash_time"] == pytest.approx(float(log.crash_time[0]), abs=1e-6)
+    # shown up to the end of the step in which it crashed, then held there
+    assert crash["t"][-1] == pytest.approx(float(log.crash_time[0]) + 0.01, abs=1e-9)
+    assert crash["y"][-1] + P.l >= -0.05 - 1e-3, "its arm reached the post (at y = 0, radius 5 cm)"
+
+
+def test_race_racers_get_distinct_colours_of_the_palette(racers):
+    race = animate_race(LOOP, racers).race
+    colours = [r["color"] for r in race["racers"]]
+    assert len(set(colours)) == 3 and set(colours) <= set(PALETTE.values())
+    chosen = animate_race(LOOP, racers, colors=["sky_blue", "orange", "black"]).race
+    assert [r["color"] for r in chosen["racers"]] == [PALETTE["sky_blue"], PALETTE["orange"], PALETTE["black"]]
+
+
+def test_race_keeps_each_racers_own_time_grid_thinned(racers):
+    race = animate_race(LOOP, racers, max_frames=100).race
+    for sent, traj in zip(race["racers"], racers.values()):
+        assert 2 < len(sent["t"]) <= 100
+        assert sent["t"][0] == traj.t[0] and np.all(np.diff(sent["t"]) > 0)
+        np.testing.assert_allclose(sent["y"], np.interp(sent["t"], traj.t, traj.y), atol=5.1e-4)
+        np.testing.assert_allclose(sent["phi"], np.interp(sent["t"], traj.t, traj.phi), atol=5.1e-4)
+    fast, slow = race["racers"][:2]
+    assert fast["t"][-1] == pytest.approx(racers["fast"].t[-1]) and slow["t"][-1] == pytest.approx(racers["slow"].t[-1])
+    whole = race_payload(LOOP, {"fast": racers["fast"]}, max_frames=None)["racers"][0]
+    assert len(whole["t"]) == len(racers["fast"])
+
+
+def test_player_reads_the_race_as_python_wrote_it(racers):
+    race = animate_race(LOOP, racers).race
+    times = [0.0, 0.4, 1.0, 1.63, 2.5, 3.3]
+    message = json.dumps({"race": race, "times": times, "source": QuadAnimation._esm}, allow_nan=False)
+    if NODE is None:
+        pytest.fail("Node.js is needed to test the player's JavaScript")
+    seen = json.loads(subprocess.run([NODE, str(READ_PAYLOAD)], input=message, capture_output=True, text=True,
+                                     timeout=60, check=True).stdout)
+    assert seen["nGates"] == 4 and seen["t0"] == 0.0
+    assert seen["t1"] == pytest.approx(max(traj.t[-1] for traj in racers.values()))
+    for got, sent, traj in zip(seen["racers"], race["racers"], racers.values()):
+        for k, time in enumerate(times):
+            # each racer on its own grid, held at its last sample
+            for key in ("y", "z"):
+                expected = np.interp(time, sent["t"], sent[key])
+                assert got["states"][k][key] == pytest.approx(expected, abs=1e-9)
+            assert got["states"][k]["held"] == (time >= sent["t"][-1])
+            passed = sum(1 for s in sent["gate_times"] if s <= time)
+            assert len(got["passed"][k]) == (0 if passed == 0 else (passed - 1) % 4 + 1)
+            status = got["status"][k]
+            if sent["lap_time"] is not None and time >= sent["lap_time"]:
+                assert status == {"state": "finished", "text": f"lap {sent['lap_time']:.2f} s"}
+            elif sent["crash_time"] is not None and time >= sent["crash_time"]:
+                assert status == {"state": "crashed", "text": f"crashed at {sent['crash_time']:.2f} s"}
+    assert seen["racers"][0]["status"][-1]["state"] == "finished"
+    assert seen["racers"][2]["status"][-1]["state"] == "crashed"
+
+
+def _json_bytes(value):
+    return len(json.dumps(value).encode("utf-8"))
+
+
+def test_race_page_stays_small():
+    # the chapter's race: 3 racers over about 3 s, sampled every 5 ms (600 samples each)
+    three = {f"racer {k}": _ellipse_run(3.0 + 0.1 * k, 0.005, laps=1.0) for k in range(3)}
+    anim = animate_race(LOOP, three)
+    size = _json_bytes(anim.race)
+    assert size < 120_000, f"race payload of {size} bytes"
+    assert _json_bytes(anim.get_state()) < size + 60_000, "the rest of the widget: the player's code, the style"
+    # ten seconds each: thinned to MAX_RACE_FRAMES samples per racer by default
+    long = {f"racer {k}": _ellipse_run(10.0 + 0.1 * k, 0.005, laps=1.0) for k in range(3)}
+    race = animate_race(LOOP, long).race
+    assert all(len(r["t"]) == MAX_RACE_FRAMES for r in race["racers"])
+    assert _json_bytes(race) < 150_000
+    whole = race_payload(LOOP, long, max_frames=None)
+    assert _json_bytes(whole) > 2 * _json_bytes(race), "the thinning is what keeps it small"
+
+
+def test_race_widget_is_the_one_player(racers):
+    anim = animate_race(LOOP, racers, title="three", speed=0.5, height=500)
+    assert isinstance(anim, QuadAnimation)
+    assert anim.trajectory == {} and anim.effective_view == "fit"
+    assert (anim.title, anim.speed, anim.height) == ("three", 0.5, 500)
+    assert animate(racers["fast"]).race == {}, "a single run's player holds no race"
+
+
+def _batch(traj, N=2):
+    return quad2d.Trajectory(t=traj.t, x=np.repeat(traj.x[:, None], N, axis=1),
+                             u=np.repeat(traj.u[:, None], N, axis=1), event=None)
+
+
+@pytest.mark.parametrize(
+    "track, build, match",
+    [
+        ("loop", lambda r: {}, "racers is empty"),
+        ("loop", lambda r: [], "racers is empty"),
+        ("loop", lambda r: {"both": _batch(r["fast"])}, "racer 'both' is a batch of 2 runs"),
+        ("loop", lambda r: {"x": r["fast"].x}, "racer 'x': expected a quad2d.Trajectory"),
+        ("loop", lambda r: [r["fast"]], r"racer 0 must be a \(name, Trajectory\) pair"),
+        ("loop", lambda r: [("a", r["fast"]), ("a", r["slow"])], "two racers are called 'a'"),
+        ("loop", lambda r: {"": r["fast"]}, "name must be a non-empty string"),
+        (LOOP.to_dict(), lambda r: {"fast": r["fast"]}, "track must be a quad2d.race.Track"),
+        ("nothing", lambda r: {"fast": r["fast"]}, "track must be a quad2d.race.Track"),
+    ],
+)
+def test_race_bad_input_raises(racers, track, build, match):
+    track = LOOP if track == "loop" else track
+    with pytest.raises(ValueError, match=match):
+        animate_race(track, build(racers))
+
+
+def test_race_nan_and_bad_options_raise(racers):
+    bad = racers["fast"].x.copy()
+    bad[10, 1] = np.nan
+    nan_run = quad2d.Trajectory(t=racers["fast"].t, x=bad, u=racers["fast"].u, event=None)
+    with pytest.raises(ValueError, match="racer 'nan': the trajectory holds non-finite"):
+        animate_race(LOOP, {"ok": racers["fast"], "nan": nan_run})
+    with pytest.raises(ValueError, match="max_frames must be a whole number >= 2"):
+        animate_race(LOOP, racers, max_frames=1)
+    with pytest.raises(ValueError, match="distinct colours"):
+        animate_race(LOOP, racers, colors=["blue", "blue", "orange"])
+    with pytest.raises(ValueError, match="name in quad2d.plotting.PALETTE"):
+        animate_race(LOOP, racers, colors=["blue", "#123456", "orange"])
+    with pytest.raises(ValueError, match="one colour per racer"):
+        animate_race(LOOP, racers, colors=["blue"])
+    with pytest.raises(ValueError, match="at most 7 racers"):
+        animate_race(LOOP, {f"r{k}": racers["fast"] for k in range(8)})
+    two_gates = make_track([(0.0, 1.5, 1.0, 0.0), (3.0, 1.5, 1.0, 0.0)], start=(-2.0, 1.5))
+    assert len(animate_race(two_gates, {"fast": racers["fast"]}).race["track"]["gates"]) == 2

@@ -4,6 +4,8 @@
   browser with its own controls and strip chart; it keeps working in a static
   page built from an executed notebook.  A batch of N vehicles is drawn as a
   cloud of faded vehicles around a highlighted one, thinned for the page.
+* :func:`animate_race` - several runs racing through a track's gates in the
+  same player: gates, racers in the book's colours, gates passed, lap timer.
 * :class:`Explorer` - sliders for u1, u2 and the duration that re-simulate in a
   live kernel and update the animation.
 
@@ -14,5 +16,6 @@
 
 from .animation import QuadAnimation, animate
 from .explorer import Explorer
+from .racing import animate_race
 
-__all__ = ["QuadAnimation", "animate", "Explorer"]
+__all__ = ["QuadAnimation", "animate", "animate_race", "Explorer"]

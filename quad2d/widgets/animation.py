@@ -517,6 +517,12 @@ class QuadAnimation(anywidget.AnyWidget):
         a narrower page).
     autoplay : bool
         Start playing as soon as a trajectory arrives.
+    race : dict
+        A race instead of a trajectory: the payload of
+        :func:`quad2d.widgets.racing.race_payload` (the track's gates and each
+        racer's run, pass times and lap or crash time), made by
+        :func:`quad2d.widgets.animate_race`; empty for a single trajectory.
+        When it holds racers the player shows the race and ignores ``trajectory``.
     """
 
     _esm = _for_the_page((_HERE / "player.js").read_text(encoding="utf-8"))
@@ -532,6 +538,7 @@ class QuadAnimation(anywidget.AnyWidget):
     height = _Checked(360, _px("height")).tag(sync=True)
     width = _Checked(640, _px("width")).tag(sync=True)
     autoplay = _Checked(False, _flag).tag(sync=True)
+    race = traitlets.Dict().tag(sync=True)
 
     def __init__(
         self,
@@ -585,6 +592,8 @@ class QuadAnimation(anywidget.AnyWidget):
     @property
     def effective_view(self) -> str:
         """The camera in use: :attr:`view`, with ``"auto"`` resolved for the current path."""
+        if self.race.get("racers"):
+            return "fit"  # a race is shown whole
         if self.view != "auto":
             return self.view
         return self.trajectory.get("auto_view", "fit")

@@ -10,7 +10,8 @@
 //   2. numbers and text     7. scene drawing (canvas)
 //   3. trajectory data      8. chart drawing (canvas)
 //   4. playback clock       9. controls (DOM)
-//   5. view and scale      10. the widget: state, events, model traits
+//   5. view and scale      10. a race (data, camera, gates, legend)
+//                          11. the widget: state, events, model traits
 //
 // Synced traits read from the model:
 //   trajectory  {t, y, z, phi, F1, F2, event, auto_view}: samples in s, m, m,
@@ -31,6 +32,20 @@
 //               uint16 codes q (value = lo + q (hi - lo) / 65535), vehicle
 //               after vehicle on the same times t; band {percentiles: [lo, hi],
 //               y, z, phi: [lower list, upper list]} over all n_vehicles.
+//
+// A race (the race trait, when it holds racers; then trajectory is ignored):
+//   track       {name, post_radius, arena, start, gates: [{center, normal,
+//               width, posts: [[y, z], [y, z]]}]} in m;
+//   racers      [{name, color, l, t, y, z, phi, gate_times, lap_time,
+//               crash_time}]: each racer's samples on its own times t (s),
+//               the times it passed gates (in order, lap after lap), its first
+//               lap's time and its crash time (s, or null).
+// The race is drawn with a fixed camera on the whole track, and a legend
+// ol.quad2d-legend (li.quad2d-racer, data-state "racing", "finished",
+// "crashed" or "stopped", with span.quad2d-racer-name and
+// span.quad2d-racer-status, the lap timer's text) replaces the strip chart;
+// the root then has data-race="on", data-gates and data-racers (drawn), and
+// data-frame counts the samples of the racer that flies longest.
 //
 // DOM contract (used by browser tests): the root element has class
 // "quad2d-player" and attributes data-frame (index of the sample shown),
@@ -70,6 +85,7 @@ export const COLORS = {
   groundFill: "#f3efe7",
   cursor: "#d1495b",
   text: "#2d3138",
+  gate: "#5a6473",
 };
 const FONT = "system-ui, -apple-system, 'Segoe UI', Roboto, Helvetica, Arial, sans-serif";
 const MIN_ARM_PX = 16; // below this the vehicle is drawn enlarged (and says so)
@@ -942,7 +958,10 @@ function buildDom(el) {
   const chart = el_("canvas", "quad2d-chart", root);
   chart.setAttribute("role", "img");
   chart.setAttribute("aria-label", "y, z and phi against time");
-  return { root, title, scene, play, scrub, time, speed, views, chart };
+  const legend = el_("ol", "quad2d-legend", root);
+  legend.setAttribute("aria-label", "Racers and lap times");
+  legend.hidden = true;
+  return { root, title, scene, play, scrub, time, speed, views, viewGroup, chart, legend };
 }
 
 function showPlaying(dom, playing) {
@@ -962,12 +981,249 @@ function fillSpeeds(select, speed) {
   select.value = String(speed);
 }
 
-// ================================================================= 10. the widget
+// =================================================================== 10. a race
+
+// A race payload p (the race trait) as the player uses it, or null when it has
+// no racer with samples: the gates, the racers (each on its own times t) and
+// the box the fixed camera shows (every post and path, and the ground z = 0).
+export function loadRace(p) {
+  if (!p || !Array.isArray(p.racers)) return null;
+  const track = p.track || {};
+  const gates = (Array.isArray(track.gates) ? track.gates : []).filter(
+    (g) => g && Array.isArray(g.center) && Array.isArray(g.normal) && Array.isArray(g.posts) && g.posts.length === 2);
+  const postRadius = Math.max(0, Number(track.post_radius) || 0);
+  const time = (v) => (typeof v === "number" && Number.isFinite(v) ? v : null);
+  const racers = [];
+  for (const r of p.racers) {
+    const t = r && Array.isArray(r.t) ? r.t : [];
+    const n = t.length;
+    if (n === 0) continue;
+    const get = (k) => (Array.isArray(r[k]) && r[k].length === n ? r[k] : new Array(n).fill(0));
+    racers.push({
+      name: String(r.name), color: typeof r.color === "string" ? r.color : COLORS.body, l: Number(r.l) || 0.25,
+      t, y: get("y"), z: get("z"), phi: get("phi"), n,
+      gateTimes: Array.isArray(r.gate_times) ? r.gate_times : [], lapTime: time(r.lap_time), crashTime: time(r.crash_time),
+    });
+  }
+  if (racers.length === 0) return null;
+  const b = emptyBounds();
+  b.zmin = b.zmax = 0; // the ground is part of the arena
+  for (const g of gates) {
+    for (const [py, pz] of g.posts) {
+      b.ymin = Math.min(b.ymin, py - postRadius); b.ymax = Math.max(b.ymax, py + postRadius);
+      b.zmin = Math.min(b.zmin, pz - postRadius); b.zmax = Math.max(b.zmax, pz + postRadius);
+    }
+  }
+  const path = emptyBounds();
+  let clock = racers[0]; // the racer that flies longest: the player's frames are its samples
+  for (const r of racers) {
+    extendBounds(path, r.y, r.z, null, 0, r.n);
+    if (r.t[r.n - 1] > clock.t[clock.n - 1]) clock = r;
+  }
+  const arm = Math.max(...racers.map((r) => r.l));
+  b.ymin = Math.min(b.ymin, path.ymin - arm); b.ymax = Math.max(b.ymax, path.ymax + arm);
+  b.zmin = Math.min(b.zmin, path.zmin - arm); b.zmax = Math.max(b.zmax, path.zmax + arm);
+  return {
+    gates, postRadius, racers, clock, bounds: b, nGates: gates.length, name: String(track.name || ""),
+    t0: Math.min(...racers.map((r) => r.t[0])), t1: Math.max(...racers.map((r) => r.t[r.n - 1])),
+  };
+}
+
+// Racer r at time (s), linearly interpolated on its own samples; held at its
+// first sample before it and at its last after it (held: it has stopped).
+export function racerAt(r, time) {
+  const i = lowerIndex(r.t, time);
+  if (i >= r.n - 1 || time >= r.t[r.n - 1]) {
+    const k = r.n - 1;
+    return { i: k, y: r.y[k], z: r.z[k], phi: r.phi[k], held: true };
+  }
+  const span = r.t[i + 1] - r.t[i];
+  const a = span > 0 ? Math.min(1, Math.max(0, (time - r.t[i]) / span)) : 0;
+  const mix = (arr) => arr[i] + a * (arr[i + 1] - arr[i]);
+  return { i, y: mix(r.y), z: mix(r.z), phi: mix(r.phi), held: false };
+}
+
+// Gates passed by time in the lap being flown, given the pass times (s, in
+// order; gates are passed 0, 1, ..., nGates - 1, then 0 again): the indices
+// 0 ... k - 1, all of them from the end of a lap until the next lap's first gate.
+export function passedGates(gateTimes, nGates, time) {
+  let k = 0;
+  while (k < gateTimes.length && gateTimes[k] <= time) k++;
+  if (k === 0 || !(nGates > 0)) return [];
+  return Array.from({ length: ((k - 1) % nGates) + 1 }, (_, j) => j);
+}
+
+// A racer's line of the lap timer at time: {state, text}, state "finished"
+// (its lap time once it has flown it), "crashed", "stopped" (its run ended
+// first) or "racing" (the gates passed so far in this lap).
+export function racerStatus(r, nGates, time) {
+  if (r.lapTime !== null && time >= r.lapTime) return { state: "finished", text: "lap " + signed(r.lapTime, 2) + " s" };
+  if (r.crashTime !== null && time >= r.crashTime) return { state: "crashed", text: "crashed at " + signed(r.crashTime, 2) + " s" };
+  const gates = passedGates(r.gateTimes, nGates, time).length + "/" + nGates + " gates";
+  if (time >= r.t[r.n - 1] && time > r.t[0]) return { state: "stopped", text: "stopped, " + gates };
+  return { state: "racing", text: gates };
+}
+
+// The fixed camera of a race in a W x H px scene: the whole box of loadRace,
+// with a margin, below a band of band px for the time.
+export function raceCamera(race, W, H, band = 20) {
+  const b = race.bounds;
+  const span = Math.max(b.ymax - b.ymin, b.zmax - b.zmin, 1);
+  const pad = 0.04 * span;
+  const y0 = b.ymin - pad, y1 = b.ymax + pad;
+  const z0 = b.zmin - pad, z1 = b.zmax + pad;
+  const scale = Math.min(W / (y1 - y0), (H - band) / (z1 - z0));
+  return { cy: 0.5 * (y0 + y1), cz: 0.5 * (z0 + z1) + (0.5 * band) / scale, scale };
+}
+
+// One gate: the opening between the posts (a part of it per racer, thick in
+// its colour once it has passed the gate in this lap: passedBy[j]), the posts
+// as discs of the posts' radius, an arrow along the normal and the gate's number.
+function drawGate(ctx, race, k, passedBy, map) {
+  const g = race.gates[k];
+  const { X, Y } = map;
+  const [[ay, az], [by, bz]] = g.posts;
+  ctx.strokeStyle = COLORS.gridText;
+  ctx.lineWidth = 1.5;
+  ctx.setLineDash([4, 3]);
+  ctx.beginPath();
+  ctx.moveTo(X(ay), Y(az));
+  ctx.lineTo(X(by), Y(bz));
+  ctx.stroke();
+  ctx.setLineDash([]);
+  const m = race.racers.length;
+  ctx.lineWidth = 4;
+  ctx.lineCap = "butt";
+  race.racers.forEach((r, j) => {
+    if (!passedBy[j]) return;
+    const f0 = (j + 0.1) / m, f1 = (j + 0.9) / m;
+    ctx.strokeStyle = r.color;
+    ctx.beginPath();
+    ctx.moveTo(X(ay + f0 * (by - ay)), Y(az + f0 * (bz - az)));
+    ctx.lineTo(X(ay + f1 * (by - ay)), Y(az + f1 * (bz - az)));
+    ctx.stroke();
+  });
+  ctx.lineCap = "round";
+  const rad = Math.max(2.5, race.postRadius * map.k);
+  ctx.fillStyle = COLORS.gate;
+  for (const [py, pz] of g.posts) {
+    ctx.beginPath();
+    ctx.arc(X(py), Y(pz), rad, 0, 2 * Math.PI);
+    ctx.fill();
+  }
+  const [cy, cz] = g.center;
+  const [ny, nz] = g.normal;
+  const len = Math.max(16, 0.3 * g.width * map.k);
+  arrow(ctx, X(cy), Y(cz), X(cy) + len * ny, Y(cz) - len * nz, COLORS.gate, 7);
+  ctx.lineWidth = 1;
+  ctx.font = "bold 11px " + FONT;
+  ctx.fillStyle = COLORS.gate;
+  ctx.textAlign = "center";
+  ctx.textBaseline = "middle";
+  const [ty, tz] = [by - ay, bz - az].map((v) => v / (Math.hypot(by - ay, bz - az) || 1)); // along the opening
+  ctx.fillText(String(k + 1), X(by) + 11 * ty, Y(bz) - 11 * tz); // beyond the second post
+}
+
+// A racer at the state s, in its colour: the arm (u px from C to a tip),
+// a rotor on a mast at each end, the body and C.
+function drawRacer(ctx, s, map, u, color) {
+  ctx.save();
+  ctx.translate(map.X(s.y), map.Y(s.z));
+  ctx.rotate(-s.phi);
+  ctx.strokeStyle = color;
+  ctx.fillStyle = color;
+  ctx.lineWidth = 2.5;
+  ctx.beginPath();
+  ctx.moveTo(-u, 0);
+  ctx.lineTo(u, 0);
+  for (const side of [1, -1]) { ctx.moveTo(side * u, 0); ctx.lineTo(side * u, -0.2 * u); }
+  ctx.stroke();
+  for (const side of [1, -1]) {
+    ctx.beginPath();
+    ctx.ellipse(side * u, -0.2 * u, 0.35 * u, 2, 0, 0, 2 * Math.PI);
+    ctx.fill();
+  }
+  ctx.fillRect(-0.25 * u, -0.25 * u, 0.5 * u, 0.25 * u);
+  ctx.fillStyle = "#ffffff";
+  ctx.beginPath();
+  ctx.arc(0, 0, 2, 0, 2 * Math.PI);
+  ctx.fill();
+  ctx.restore();
+}
+
+// The scene of a race at time f.time (s) on ctx: grid, ground, gates (marked
+// as each racer passed them), each racer's trail (the last f.trail seconds,
+// or all so far) and vehicle, and the time.  Returns {gates, racers} drawn.
+export function drawRaceScene(ctx, f) {
+  const { race, time, W, H } = f;
+  const band = 20;
+  ctx.fillStyle = "#ffffff";
+  ctx.fillRect(0, 0, W, H);
+  const map = screenMap(raceCamera(race, W, H, band), W, H);
+  const labels = drawGrid(ctx, map, W, H, band);
+  drawGround(ctx, map, W, H);
+  labels();
+  ctx.lineJoin = "round";
+  ctx.lineCap = "round";
+  const passed = race.racers.map((r) => new Set(passedGates(r.gateTimes, race.nGates, time)));
+  for (let k = 0; k < race.nGates; k++) drawGate(ctx, race, k, passed.map((p) => p.has(k)), map);
+  const states = race.racers.map((r) => racerAt(r, time));
+  race.racers.forEach((r, j) => {
+    const s = states[j];
+    const from = f.trail === null || f.trail === undefined ? 0 : lowerIndex(r.t, time - f.trail);
+    ctx.strokeStyle = r.color;
+    ctx.globalAlpha = 0.6;
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    ctx.moveTo(map.X(r.y[from]), map.Y(r.z[from]));
+    for (let i = from + 1; i <= s.i; i++) ctx.lineTo(map.X(r.y[i]), map.Y(r.z[i]));
+    ctx.lineTo(map.X(s.y), map.Y(s.z));
+    ctx.stroke();
+    ctx.globalAlpha = 1;
+  });
+  race.racers.forEach((r, j) => drawRacer(ctx, states[j], map, Math.max(MIN_ARM_PX, r.l * map.k), r.color));
+  ctx.fillStyle = "rgba(255, 255, 255, 0.85)";
+  ctx.fillRect(0, 0, W, band);
+  ctx.font = "bold 12px " + FONT;
+  ctx.fillStyle = COLORS.text;
+  ctx.textAlign = "left";
+  ctx.textBaseline = "top";
+  ctx.fillText(formatTime(time), 4, 3);
+  ctx.font = "11px " + FONT;
+  ctx.textAlign = "right";
+  ctx.fillText((race.name ? "track " + race.name + ", " : "") + race.nGates + " gates", W - 4, 3);
+  return { gates: race.nGates, racers: race.racers.length };
+}
+
+// The legend and lap timer under the scene: a line per racer (a swatch of its
+// colour, its name, its status), each li.quad2d-racer with data-state.
+function buildLegend(box, race) {
+  box.innerHTML = "";
+  return race.racers.map((r) => {
+    const item = el_("li", "quad2d-racer", box);
+    const swatch = el_("span", "quad2d-swatch", item);
+    swatch.style.background = r.color;
+    el_("span", "quad2d-racer-name", item).textContent = r.name;
+    return { item, status: el_("span", "quad2d-racer-status", item) };
+  });
+}
+
+function showStatus(lines, race, time) {
+  race.racers.forEach((r, j) => {
+    const st = racerStatus(r, race.nGates, time);
+    if (lines[j].status.textContent !== st.text) lines[j].status.textContent = st.text;
+    lines[j].item.dataset.state = st.state;
+  });
+}
+
+// ================================================================= 11. the widget
 
 function render({ model, el }) {
   const dom = buildDom(el);
   const st = {
     data: null, // see loadTrajectory
+    race: null, // see loadRace; when set, data is null
+    legend: [], // the legend's lines of a race (buildLegend)
     ground: true, // may the ground be drawn (see groundVisible)
     time: 0, // simulated time shown, s
     playing: false,
@@ -981,7 +1237,9 @@ function render({ model, el }) {
   };
   const dpr = () => window.devicePixelRatio || 1;
   const arm = () => model.get("l") || 0.5;
-  const tEnd = () => st.data.t[st.data.n - 1];
+  const loaded = () => Boolean(st.data || st.race);
+  const tStart = () => (st.race ? st.race.t0 : st.data.t[0]);
+  const tEnd = () => (st.race ? st.race.t1 : st.data.t[st.data.n - 1]);
 
   function trySave(name, value) {
     // In a live kernel the choice goes back to Python; a static page has no
@@ -1014,7 +1272,21 @@ function render({ model, el }) {
     drawChartCursor(ctx, st.axes, st.time, s);
   }
 
+  function drawRace() {
+    const { sceneW, sceneH } = st.size;
+    const drawn = drawRaceScene(fitCanvas(dom.scene, sceneW, sceneH, dpr()), {
+      race: st.race, time: st.time, W: sceneW, H: sceneH, trail: model.get("trail"),
+    });
+    dom.root.dataset.frame = String(racerAt(st.race.clock, st.time).i);
+    dom.root.dataset.gates = String(drawn.gates);
+    dom.root.dataset.racers = String(drawn.racers);
+    showStatus(st.legend, st.race, st.time);
+    dom.time.textContent = formatTime(st.time);
+    if (document.activeElement !== dom.scrub) dom.scrub.value = String(st.time);
+  }
+
   function draw() {
+    if (st.race) return drawRace();
     const { sceneW, sceneH } = st.size;
     const view = resolveView(st.view, st.data);
     const s = st.data ? stateAt(st.data, st.time) : null;
@@ -1032,7 +1304,7 @@ function render({ model, el }) {
 
   function tick(stamp) {
     st.raf = 0;
-    if (!st.playing || !st.data) return;
+    if (!st.playing || !loaded()) return;
     const step = advanceClock(st.time, st.speed, st.lastStamp, stamp, tEnd());
     st.time = step.time;
     st.lastStamp = stamp;
@@ -1042,7 +1314,7 @@ function render({ model, el }) {
   }
 
   function setPlaying(on) {
-    st.playing = Boolean(on && st.data);
+    st.playing = Boolean(on && loaded());
     showPlaying(dom, st.playing);
     st.lastStamp = null;
     if (st.playing && !st.raf) st.raf = requestAnimationFrame(tick);
@@ -1053,23 +1325,30 @@ function render({ model, el }) {
   }
 
   function seek(time) {
-    if (!st.data) return;
+    if (!loaded()) return;
     setPlaying(false);
     st.time = time;
     draw();
   }
 
   function load() {
-    st.data = loadTrajectory(model.get("trajectory"));
+    st.race = loadRace(model.get("race"));
+    st.data = st.race ? null : loadTrajectory(model.get("trajectory"));
     st.ground = groundVisible(st.data, arm());
-    const d = st.data;
-    dom.root.dataset.nframes = String(d ? d.n : 0);
-    dom.scrub.min = String(d ? d.t[0] : 0);
+    const d = loaded();
+    const race = Boolean(st.race);
+    dom.root.dataset.race = race ? "on" : "off";
+    dom.chart.hidden = race;
+    dom.viewGroup.hidden = race; // a race has one fixed view
+    dom.legend.hidden = !race;
+    st.legend = race ? buildLegend(dom.legend, st.race) : [];
+    dom.root.dataset.nframes = String(race ? st.race.clock.n : d ? st.data.n : 0);
+    dom.scrub.min = String(d ? tStart() : 0);
     dom.scrub.max = String(d ? tEnd() : 1);
     dom.scrub.disabled = !d;
     dom.play.disabled = !d;
     st.chartLayer = null;
-    st.time = d ? d.t[0] : 0;
+    st.time = d ? tStart() : 0;
     setPlaying(false);
     if (d && model.get("autoplay")) setPlaying(true);
     draw();
@@ -1087,7 +1366,8 @@ function render({ model, el }) {
     const title = model.get("title") || "";
     dom.title.textContent = title;
     dom.title.style.display = title ? "" : "none";
-    dom.scene.setAttribute("aria-label", title ? "Animation: " + title : "Quadcopter animation");
+    const what = st.race ? "Race" : "Animation";
+    dom.scene.setAttribute("aria-label", title ? what + ": " + title : st.race ? "Race animation" : "Quadcopter animation");
   }
 
   function setSpeed() {
@@ -1096,15 +1376,15 @@ function render({ model, el }) {
   }
 
   dom.play.addEventListener("click", () => {
-    if (!st.data) return;
-    if (!st.playing && st.time >= tEnd()) st.time = st.data.t[0]; // at the end: restart
+    if (!loaded()) return;
+    if (!st.playing && st.time >= tEnd()) st.time = tStart(); // at the end: restart
     setPlaying(!st.playing);
     draw();
   });
   dom.scrub.addEventListener("input", () => seek(Number(dom.scrub.value)));
   dom.scrub.addEventListener("keydown", (ev) => {
-    if (!st.data || ev.altKey || ev.ctrlKey || ev.metaKey) return;
-    const next = keyTime(ev.key, st.time, st.data.t[0], tEnd());
+    if (!loaded() || ev.altKey || ev.ctrlKey || ev.metaKey) return;
+    const next = keyTime(ev.key, st.time, tStart(), tEnd());
     if (next === null) return;
     ev.preventDefault(); // the same steps on every browser, whatever step="any" means there
     seek(next);
@@ -1136,6 +1416,7 @@ function render({ model, el }) {
   dom.chart.addEventListener("pointercancel", () => { dragging = false; });
 
   model.on("change:trajectory", load);
+  model.on("change:race", () => { load(); setTitle(); });
   model.on("change:view", () => { st.view = model.get("view") || "auto"; draw(); });
   model.on("change:speed", setSpeed);
   model.on("change:trail", draw);
@@ -1158,10 +1439,10 @@ function render({ model, el }) {
   }
 
   st.view = model.get("view") || "auto";
-  setTitle();
   setSpeed();
   setPlaying(false);
   load();
+  setTitle();
   layout();
 
   return () => {
