@@ -240,6 +240,7 @@ def test_cli_trains_and_evaluates(tmp_path):
         (["train", "quad2d/Hover-v0", "--algo", "sgd", "--out", "x.npz"], "invalid choice"),
         (["train", "quad2d/Hoover-v0", "--algo", "es", "--out", "x.npz"], "unknown environment id"),
         (["train", "quad2d/Hover-v0", "--algo", "es", "--out", "nowhere/x.npz"], "does not exist"),
+        (["train", "quad2d/Race-v0", "--algo", "ppo", "--out", "x.npz", "--track", "monaco"], "invalid choice"),
         (["evaluate", "bad.npz"], "not a valid quad2d policy file"),
         (["evaluate", "missing.npz"], "no policy file"),
     ],
@@ -396,3 +397,43 @@ def test_a_trained_racer_evaluates_the_same_from_its_file(tmp_path):
     runs = [evaluate_race(loaded, episodes=20, seed=0, perturbation="both", return_laps=True) for _ in range(2)]
     assert runs[0] == runs[1] == evaluate_race(racer, episodes=20, seed=0, perturbation="both", return_laps=True)
     assert evaluate(loaded, "quad2d/Race-v0", episodes=20, seed=0) == evaluate_race(racer, episodes=20, seed=0)
+
+
+def test_cli_trains_and_evaluates_a_racer(tmp_path, capsys):
+    from quad2d.learn.__main__ import main
+    from quad2d.learn.evaluate import evaluate_race
+
+    out = tmp_path / "racer.npz"
+    assert main(["train", "quad2d/Race-v0", "--algo", "ppo", "--seed", "0", "--out", str(out), "--track", "reversal",
+                 "--laps", "2", "--gusts", "--domain-randomisation", "--iterations", "1"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["env"] == "quad2d/Race-v0" and summary["iterations"] == 1
+    racer = load_policy(out)
+    assert racer.env_kwargs == {"track": "reversal", "laps": 2, "gusts": True, "domain_randomisation": True}
+    assert main(["evaluate", str(out), "--episodes", "10", "--seed", "3", "--perturbation", "mass"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report == evaluate_race(racer, episodes=10, seed=3, perturbation="mass")
+    assert report["track"] == "reversal" and report["episodes"] == 10 and report["perturbation"] == "mass"
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["train", "quad2d/Hover-v0", "--algo", "es", "--out", "x.npz", "--track", "loop"], "options of quad2d/Race-v0"),
+        (["train", "quad2d/Race-v0", "--algo", "ppo", "--out", "x.npz", "--laps", "0"], "laps must be"),
+        (["evaluate", "hover.npz", "--perturbation", "gust"], "--perturbation is for quad2d/Race-v0"),
+        (["evaluate", "racer.npz", "--episodes", "0"], "episodes must be"),
+    ],
+)
+def test_cli_refuses_bad_race_options(tmp_path, monkeypatch, capsys, args, message):
+    from quad2d.learn.__main__ import main
+
+    monkeypatch.chdir(tmp_path)
+    for name, env_id, n_obs in [("hover.npz", "quad2d/Hover-v0", 7), ("racer.npz", "quad2d/Race-v0", 13)]:
+        net = MLP((n_obs, 4, 2))
+        Policy(net, net.init(RNG), env_id=env_id).save(tmp_path / name)
+    before = set(os.listdir(tmp_path))
+    assert main(args) == 2
+    captured = capsys.readouterr()
+    assert message in captured.err and captured.out == ""
+    assert set(os.listdir(tmp_path)) == before

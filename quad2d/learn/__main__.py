@@ -2,11 +2,20 @@
 
     python -m quad2d.learn train quad2d/Hover-v0 --algo es --seed 0 --out policy.npz
     python -m quad2d.learn evaluate policy.npz --env quad2d/Hover-v0 --episodes 1000 --seed 0
+    python -m quad2d.learn train quad2d/Race-v0 --algo ppo --seed 0 --out racer.npz [--track loop] [--laps 1]
+        [--gusts] [--domain-randomisation] [--iterations N]
+    python -m quad2d.learn evaluate racer.npz --episodes 100 --seed 0 [--perturbation none|mass|gust|both]
 
 ``train`` draws a progress bar on stderr, writes the policy (atomically) and
-prints one JSON line; ``evaluate`` prints one JSON object (success rate, mean
-return, final-error percentiles).  Bad input stops with ``error: ...`` on
-stderr and exit status 2, having written nothing.
+prints one JSON line; the environment options (action mode, track, laps,
+domain randomisation, gusts; for Race-v0 on top of the tuned training's own,
+:func:`quad2d.learn.presets.env_kwargs`) are saved in the policy file.
+``evaluate`` prints one JSON object: for a hover policy the success rate,
+mean return and final-error percentiles (:func:`~quad2d.learn.evaluate.evaluate`);
+for a racer the gate pass, crash and finish rates and the lap-time
+distribution of one lap per episode, nominal or perturbed
+(:func:`~quad2d.learn.evaluate.evaluate_race`).  Bad input stops with
+``error: ...`` on stderr and exit status 2, having written nothing.
 """
 
 from __future__ import annotations
@@ -18,8 +27,13 @@ import sys
 from .policy import load_policy
 from .train import ALGOS, train
 
+RACE = "quad2d/Race-v0"
+
 
 def _parser() -> argparse.ArgumentParser:
+    from ..race.tracks import BUILTIN
+    from .evaluate import PERTURBATIONS
+
     parser = argparse.ArgumentParser(prog="python -m quad2d.learn", description="Learn to fly the planar quadcopter.")
     sub = parser.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a policy and save it as .npz")
@@ -28,14 +42,33 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--out", required=True, help="where to write the policy (.npz)")
     t.add_argument("--iterations", type=int, default=None, help="training iterations (default: the algorithm's)")
-    t.add_argument("--action-mode", default="rotors", choices=["rotors", "rate"])
-    t.add_argument("--domain-randomisation", action="store_true")
+    t.add_argument("--action-mode", default=None, choices=["rotors", "rate"], help="default: the env's")
+    t.add_argument("--domain-randomisation", action="store_true", help="a new vehicle (m, I, F_max, drag) per episode")
+    t.add_argument("--gusts", action="store_true", help="a gust per episode")
+    t.add_argument("--track", default=None, choices=sorted(BUILTIN), help=f"built-in track ({RACE} only)")
+    t.add_argument("--laps", type=int, default=None, help=f"laps per episode ({RACE} only)")
     e = sub.add_parser("evaluate", help="evaluate a saved policy")
     e.add_argument("policy", help="a policy file written by train")
     e.add_argument("--env", default=None, help="environment id (default: the policy's)")
-    e.add_argument("--episodes", type=int, default=1000)
+    e.add_argument("--episodes", type=int, default=None, help=f"default: 1000 (hover), 100 ({RACE})")
     e.add_argument("--seed", type=int, default=0)
+    e.add_argument("--perturbation", default="none", choices=list(PERTURBATIONS),
+                   help=f"mass error or gusts in the laps ({RACE} only)")
     return parser
+
+
+def _train_env_kwargs(args) -> dict:
+    """The environment options of a training run: the tuned ones for the env, then the flags given."""
+    from .presets import env_kwargs
+
+    if args.env != RACE and (args.track is not None or args.laps is not None):
+        raise ValueError(f"--track and --laps are options of {RACE}, not of {args.env}")
+    kw = env_kwargs(args.env)
+    given = {"action_mode": args.action_mode, "track": args.track, "laps": args.laps,
+             "domain_randomisation": True if args.domain_randomisation else None,
+             "gusts": True if args.gusts else None}
+    kw.update({k: v for k, v in given.items() if v is not None})
+    return kw
 
 
 def main(argv=None) -> int:
@@ -49,18 +82,23 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "train":
-            env_kwargs = {"action_mode": args.action_mode}
-            if args.domain_randomisation:
-                env_kwargs["domain_randomisation"] = True
             summary = train(args.env, args.algo, args.seed, args.out, iterations=args.iterations,
-                            env_kwargs=env_kwargs, progress=sys.stderr)
+                            env_kwargs=_train_env_kwargs(args), progress=sys.stderr)
             print(json.dumps(summary))
         else:
-            from .evaluate import evaluate
+            from .evaluate import evaluate, evaluate_race
 
             policy = load_policy(args.policy)
             env_id = args.env or policy.env_id
-            print(json.dumps(evaluate(policy, env_id, args.episodes, args.seed, policy.env_kwargs)))
+            if env_id == RACE:
+                episodes = 100 if args.episodes is None else args.episodes
+                report = evaluate_race(policy, episodes, args.seed, policy.env_kwargs, args.perturbation)
+            elif args.perturbation != "none":
+                raise ValueError(f"--perturbation is for {RACE}; {env_id} is evaluated as trained")
+            else:
+                episodes = 1000 if args.episodes is None else args.episodes
+                report = evaluate(policy, env_id, episodes, args.seed, policy.env_kwargs)
+            print(json.dumps(report))
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
