@@ -1,8 +1,9 @@
-"""Racing: the baseline's solve time, and the race vector env's throughput.
+"""Racing: the baseline's solve time, the race vector env's throughput, and training a racer.
 
 Run from the repository root::
 
     python benchmarks/bench_race.py
+    python benchmarks/bench_race.py --only training --merge   # just the training rows, into results.json
 
 Throughput.  ``quad2d/Race-v0``'s native vector env at N = 1024, stepped with
 random actions around hover, against ``quad2d/Hover-v0``'s at the same N and
@@ -16,6 +17,18 @@ Baseline.
 once; the row is its wall-clock time, with the CPU time of the process, the
 lap time found and whether the lap is valid between the samples.  The target
 is a solve within a minute.
+
+Training.  PPO learns ``quad2d/Race-v0`` from scratch with seed 0, the tuned
+settings (:func:`quad2d.learn.presets.config` and
+:func:`~quad2d.learn.presets.env_kwargs`), on one core.  After every
+iteration the deterministic policy flies one lap from each of
+``LAP_STARTS`` fixed starts (:func:`quad2d.learn.evaluate_race`, seeds from
+:data:`quad2d.learn.curves.CURVE_SEED`); the rows are the training seconds
+(those evaluations excluded) and env steps at which a lap is first completed,
+and at the end of training, whose row holds the final policy's
+:func:`~quad2d.learn.evaluate_race` report on 100 unseen starts, nominal and
+perturbed (mass, gust, both).  Target: training within 3 minutes, what the
+book's build allows.
 """
 
 from __future__ import annotations
@@ -25,9 +38,13 @@ import sys
 import time
 
 import numpy as np
-from benchlib import Result, Target, standalone
+from benchlib import Result, Target, skipped, standalone
 
 MAX_SECONDS = 60.0
+#: Training budget of the book's racer, s.
+MAX_TRAINING_SECONDS = 180.0
+#: Fixed starts the policy flies after each training iteration.
+LAP_STARTS = 8
 
 
 def _env_rate(env_id: str, N: int, steps: int) -> float:
@@ -57,8 +74,70 @@ def throughput(N: int = 1024, steps: int = 200) -> list:
     )]
 
 
+def _number(x):
+    """A float for JSON, None for NaN."""
+    return None if x != x else float(x)
+
+
+class FirstLap:
+    """Training callback: fly one lap from the fixed starts after each iteration; note when one is first done."""
+
+    def __init__(self, env_kwargs):
+        self.env_kwargs = env_kwargs
+        self.curve: list = []
+        self.first = None
+
+    def __call__(self, policy, record) -> bool:
+        from quad2d.learn import evaluate_race
+        from quad2d.learn.curves import CURVE_SEED
+
+        res = evaluate_race(policy, LAP_STARTS, CURVE_SEED, self.env_kwargs)
+        point = {"iteration": record["iteration"], "env_steps": int(record["env_steps"]),
+                 "seconds": record["seconds"], "finish_rate": res["finish_rate"],
+                 "gate_pass_rate": res["gate_pass_rate"], "best_lap_s": res["lap_time_min"]}
+        self.curve.append(point)
+        if self.first is None and res["finish_rate"] > 0:
+            self.first = point
+        return False
+
+
+def training() -> list:
+    """PPO on Race-v0 with the tuned settings: seconds to the first lap and to the final policy."""
+    from dataclasses import asdict
+
+    from quad2d.learn import evaluate_race, presets
+    from quad2d.learn.ppo import train_ppo
+
+    env_id = "quad2d/Race-v0"
+    cfg, kw = presets.config(env_id, "ppo"), presets.env_kwargs(env_id)
+    clock = FirstLap(kw)
+    policy, history = train_ppo(env_id, seed=0, config=cfg, env_kwargs=kw, callback=clock)
+    last = history[-1]
+    curve = [[p["iteration"], p["env_steps"], round(p["seconds"], 2), p["finish_rate"], p["gate_pass_rate"]]
+             for p in clock.curve]
+    name = "PPO racer: training until it first completes a lap"
+    if clock.first is None:
+        rows = [skipped("race_ppo_seconds_to_first_lap", name, "s",
+                        f"no lap from the {LAP_STARTS} fixed starts in {len(history)} iterations "
+                        f"({last['seconds']:.0f} s)")]
+    else:
+        rows = [Result(id="race_ppo_seconds_to_first_lap", name=name, value=clock.first["seconds"], unit="s",
+                       details={"env_steps": clock.first["env_steps"], "iteration": clock.first["iteration"],
+                                "lap_s": clock.first["best_lap_s"], "starts": LAP_STARTS})]
+    reports = {p: evaluate_race(policy, 100, 0, kw, p) for p in ("none", "mass", "gust", "both")}
+    rows.append(Result(
+        id="race_ppo_seconds_to_final", name=f"PPO racer: training to the final policy ({len(history)} iterations)",
+        value=last["seconds"], unit="s", target=Target("value", "<=", MAX_TRAINING_SECONDS),
+        details={"env_steps": int(last["env_steps"]), "iterations": len(history), "config": asdict(cfg),
+                 "env_kwargs": kw, "final_mean_return": _number(last["mean_return"]), "evaluation": reports,
+                 "curve_columns": ["iteration", "env_steps", "seconds", "finish_rate", "gate_pass_rate"],
+                 "curve": curve},
+    ))
+    return rows
+
+
 def measure(track_name: str = "loop") -> list:
-    return throughput() + baseline(track_name)
+    return throughput() + baseline(track_name) + training()
 
 
 def baseline(track_name: str = "loop") -> list:
@@ -79,13 +158,19 @@ def baseline(track_name: str = "loop") -> list:
     )]
 
 
+#: The parts of the benchmark, each a function of the baseline's track name.
+PARTS = {"throughput": lambda track: throughput(), "baseline": baseline, "training": lambda track: training()}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--track", default="loop", help="built-in track (default: loop)")
+    parser.add_argument("--track", default="loop", help="built-in track of the baseline (default: loop)")
+    parser.add_argument("--only", choices=sorted(PARTS), action="append",
+                        help="run only these parts (repeatable; default: all)")
     parser.add_argument("--merge", action="store_true",
                         help="also put the rows into benchmarks/results.json (replacing rows with the same ids)")
     args = parser.parse_args(argv)
-    rows = measure(args.track)
+    rows = measure(args.track) if not args.only else [r for part in args.only for r in PARTS[part](args.track)]
     if args.merge:
         from bench_learn import merge
 
