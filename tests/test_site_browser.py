@@ -167,3 +167,62 @@ def _count_widget_outputs(html_path: Path) -> int:
     """Number of quad2d animation views that the built page embeds."""
     text = html_path.read_text(encoding="utf-8")
     return len(re.findall(r"application/vnd\.jupyter\.widget-view\+json", text))
+
+
+# The race of chapter 14: one player (quad2d.widgets.animate_race) with three racers on the loop track.
+RACE_PAGE = "book/14_racing.html"
+RACE_GATES = 4  # the loop track's
+RACE_RACERS = 3  # time-optimal open loop, tracked pipeline, learned
+
+
+def test_race_player_draws_the_track_and_times_the_laps(browser, site_url):
+    if not (SITE / RACE_PAGE).exists():
+        pytest.fail(f"no {RACE_PAGE} in the built site: chapter 14 shows the race")
+    watch = PageWatch(browser, site_url)
+    page = watch.page
+    try:
+        page.goto(f"{site_url}/{RACE_PAGE}", wait_until="load")
+        page.wait_for_selector(".quad2d-player[data-race='on'] canvas.quad2d-scene", timeout=30_000)
+        races = page.locator(".quad2d-player[data-race='on']")
+        assert races.count() == 1
+        race = races.first
+        race.scroll_into_view_if_needed()
+        # drawn: every gate and racer, a legend line per racer in its own colour, no strip chart
+        assert int(race.get_attribute("data-gates")) == RACE_GATES
+        assert int(race.get_attribute("data-racers")) == RACE_RACERS
+        names = race.locator(".quad2d-racer-name").all_inner_texts()
+        assert len(set(names)) == RACE_RACERS and all(n.strip() for n in names)
+        swatches = race.evaluate(
+            "el => [...el.querySelectorAll('.quad2d-swatch')].map(s => getComputedStyle(s).backgroundColor)")
+        assert len(set(swatches)) == RACE_RACERS
+        assert race.locator(".quad2d-legend").is_visible() and race.locator("canvas.quad2d-chart").is_hidden()
+        status = lambda: race.locator(".quad2d-racer-status").all_inner_texts()  # noqa: E731
+        clock = lambda: float(re.search(r"t = (\S+) s", race.locator(".quad2d-time").inner_text()).group(1))  # noqa: E731
+        assert status() == [f"0/{RACE_GATES} gates"] * RACE_RACERS
+        assert clock() == 0.0
+        scene = "el => el.querySelector('canvas.quad2d-scene').toDataURL()"
+        before = race.evaluate(scene)
+        # play: the timer runs and the picture changes
+        race.locator('button[aria-label="Play"]').click()
+        page.wait_for_function(
+            "el => /t = (\\d+\\.\\d+) s/.test(el.querySelector('.quad2d-time').textContent) && "
+            "parseFloat(el.querySelector('.quad2d-time').textContent.slice(4)) >= 0.3",
+            arg=race.element_handle(), timeout=15_000)
+        assert race.evaluate(scene) != before
+        # to the end, at 4x: every racer has finished its lap, crashed or stopped, and one shows a lap time
+        race.locator("select.quad2d-speed").select_option("4")
+        page.wait_for_selector(".quad2d-player[data-race='on'] button[aria-label='Play']", timeout=30_000)
+        assert clock() == pytest.approx(float(race.locator("input.quad2d-scrub").get_attribute("max")), abs=0.006)
+        states = race.evaluate("el => [...el.querySelectorAll('.quad2d-racer')].map(li => li.dataset.state)")
+        assert "racing" not in states and "finished" in states, states
+        for text, state in zip(status(), states):
+            if state == "finished":
+                assert re.fullmatch(r"lap \d+\.\d\d s", text), text
+            if state == "crashed":
+                assert re.fullmatch(r"crashed at \d+\.\d\d s", text), text
+        SHOTS.mkdir(parents=True, exist_ok=True)
+        race.screenshot(path=str(SHOTS / "14_racing-race-end.png"))
+        assert not watch.outside, f"{RACE_PAGE} requested other origins: {watch.outside}"
+        assert not watch.errors, f"{RACE_PAGE} raised JavaScript errors: {watch.errors}"
+    finally:
+        watch.close()
