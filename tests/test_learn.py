@@ -20,7 +20,7 @@ from quad2d.learn import MLP, ControllerPolicy, ESConfig, Policy, evaluate, load
 from quad2d.learn.bptt import episode_loss_and_gradient
 from quad2d.learn.differentiable import field_jacobians, rk4_vjp
 from quad2d.learn.es import centred_ranks
-from quad2d.learn.evaluate import make_vec
+from quad2d.learn.evaluate import make_vec, rollout
 from quad2d.learn.gaussian import log_prob, surrogate
 from quad2d.learn.ppo import gae, value_loss
 from quad2d.learn.reinforce import rewards_to_go
@@ -179,6 +179,18 @@ def test_lqr_baseline_succeeds_through_the_env():
     lqr = LQR(Params.realistic(), target=(0.0, 2.0))
     res = evaluate(ControllerPolicy(lqr), episodes=50, seed=0)
     assert res["success_rate"] == 1.0 and res["final_error_p99"] < 0.01
+
+
+def test_controller_policy_passes_the_episode_time():
+    p, seen = Params.realistic(), []
+
+    def hover(t, x):
+        seen.append(t)
+        return np.tile([p.m * p.g, 0.0], (len(x), 1))
+
+    envs = make_vec("quad2d/Hover-v0", 3, {"max_steps": 5})
+    rollout(ControllerPolicy(hover), envs, seed=0)
+    assert seen == pytest.approx([0.0, 0.02, 0.04, 0.06, 0.08], abs=1e-15)  # a tracker needs the time
 
 
 def test_policy_round_trip_gives_identical_actions(tmp_path):
