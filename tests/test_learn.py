@@ -435,6 +435,8 @@ def test_cli_trains_and_evaluates_a_racer(tmp_path, capsys):
         (["train", "quad2d/Race-v0", "--algo", "ppo", "--out", "x.npz", "--laps", "0"], "laps must be"),
         (["evaluate", "hover.npz", "--perturbation", "gust"], "--perturbation is for quad2d/Race-v0"),
         (["evaluate", "racer.npz", "--episodes", "0"], "episodes must be"),
+        (["evaluate", "hover.npz", "--env", "quad2d/Race-v0"], "the policy takes 7 observations"),
+        (["evaluate", "racer.npz", "--env", "quad2d/Hover-v0"], "the policy takes 13 observations"),
     ],
 )
 def test_cli_refuses_bad_race_options(tmp_path, monkeypatch, capsys, args, message):

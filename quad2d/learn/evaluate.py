@@ -82,6 +82,15 @@ class ControllerPolicy:
         return np.clip(2.0 * F / np.asarray(batch.params.F_max)[..., None] - 1.0, -1.0, 1.0)
 
 
+def _check_fits(policy, envs) -> None:
+    """A clear error for a network whose input is not the env's observation."""
+    sizes = getattr(getattr(policy, "net", None), "sizes", None)
+    n_obs = envs.single_observation_space.shape[0]
+    if sizes is not None and sizes[0] != n_obs:
+        raise ValueError(f"the policy takes {sizes[0]} observations, but {envs.spec.id if envs.spec else 'the env'} "
+                         f"gives {n_obs}: it was trained for {getattr(policy, 'env_id', 'another env')}")
+
+
 def rollout(policy, envs, seed, record: bool = False):
     """One episode in every sub-environment of ``envs``; returns per-episode results.
 
@@ -174,6 +183,7 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
         raise ValueError(f"evaluate measures hover success or race laps: it takes quad2d/Hover-v0 or quad2d/Race-v0, "
                          f"got {env_id!r}")
     envs = make_vec(env_id, int(episodes), env_kwargs)
+    _check_fits(policy, envs)
     res = rollout(policy, envs, int(seed))
     ok = success(res["position_error"], res["speed"], res["crashed"])
     p50, p90, p99 = np.percentile(res["position_error"], [50, 90, 99])
@@ -279,6 +289,7 @@ def evaluate_race(policy, episodes: int = 100, seed: int = 0, env_kwargs=None, p
         env_kwargs = getattr(policy, "env_kwargs", None)
     n = int(episodes)
     envs = make_vec("quad2d/Race-v0", n, _race_env_kwargs(env_kwargs, perturbation))
+    _check_fits(policy, envs)
     batch = envs.batch
     if perturbation in ("mass", "both"):
         # Set before the reset, which keeps them: no domain randomisation draws vehicles here.
