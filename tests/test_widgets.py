@@ -634,7 +634,7 @@ def test_explorer_status_line_has_no_negative_zero():
 
 # ------------------------------------------------------------------- race
 
-from quad2d.plotting import PALETTE  # noqa: E402
+from quad2d.plotting import PALETTE, style  # noqa: E402
 from quad2d.race import builtin_track, follow, make_track  # noqa: E402
 from quad2d.widgets import animate_race  # noqa: E402
 from quad2d.widgets.racing import MAX_RACE_FRAMES, race_payload  # noqa: E402
@@ -721,6 +721,9 @@ def test_race_racers_get_distinct_colours_of_the_palette(racers):
     assert len(set(colours)) == 3 and set(colours) <= set(PALETTE.values())
     chosen = animate_race(LOOP, racers, colors=["sky_blue", "orange", "black"]).race
     assert [r["color"] for r in chosen["racers"]] == [PALETTE["sky_blue"], PALETTE["orange"], PALETTE["black"]]
+    # or as the chapter's figures draw the racers' lines
+    keyed = animate_race(LOOP, racers, colors=["open_loop", "flatness", "ppo"]).race
+    assert [r["color"] for r in keyed["racers"]] == [style(k)["color"] for k in ("open_loop", "flatness", "ppo")]
 
 
 def test_race_keeps_each_racers_own_time_grid_thinned(racers):
@@ -827,8 +830,10 @@ def test_race_nan_and_bad_options_raise(racers):
         animate_race(LOOP, racers, max_frames=1)
     with pytest.raises(ValueError, match="distinct colours"):
         animate_race(LOOP, racers, colors=["blue", "blue", "orange"])
-    with pytest.raises(ValueError, match="name in quad2d.plotting.PALETTE"):
+    with pytest.raises(ValueError, match=r"a name in quad2d.plotting.PALETTE \[.*\] or a key of quad2d.plotting.style"):
         animate_race(LOOP, racers, colors=["blue", "#123456", "orange"])
+    with pytest.raises(ValueError, match="distinct colours"):
+        animate_race(LOOP, racers, colors=["lqr", "blue", "orange"])  # LQR's line is blue
     with pytest.raises(ValueError, match="one colour per racer"):
         animate_race(LOOP, racers, colors=["blue"])
     with pytest.raises(ValueError, match="at most 7 racers"):

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from ..plotting import PALETTE
+from ..plotting import PALETTE, style
 from ..race.gates import follow
 from ..race.tracks import Track
 from ..simulate import Trajectory
@@ -94,21 +94,30 @@ def _racer_list(racers) -> list:
 
 
 def _racer_colors(colors, count: int) -> list:
-    """Hex colours of ``count`` racers: the palette's names ``colors`` (or :data:`RACER_COLORS`)."""
+    """Hex colours of ``count`` racers from ``colors`` (or :data:`RACER_COLORS`): each a name in
+    :data:`~quad2d.plotting.PALETTE` or a key of :func:`~quad2d.plotting.style` (its colour)."""
     if colors is None:
-        names = list(RACER_COLORS[:count])
-    else:
-        if isinstance(colors, str):
-            raise ValueError(f"colors must be a list of colour names, one per racer, got the string {colors!r}")
-        names = list(colors)
-        if len(names) != count:
-            raise ValueError(f"colors must name one colour per racer ({count}), got {len(names)}")
-        for c in names:
-            if not isinstance(c, str) or c not in PALETTE:
-                raise ValueError(f"each colour must be a name in quad2d.plotting.PALETTE {sorted(PALETTE)}, got {c!r}")
-        if len(set(names)) != count:
-            raise ValueError(f"the racers need distinct colours, got {names}")
-    return [PALETTE[c] for c in names]
+        return [PALETTE[c] for c in RACER_COLORS[:count]]
+    if isinstance(colors, str):
+        raise ValueError(f"colors must be a list of colour names, one per racer, got the string {colors!r}")
+    names = list(colors)
+    if len(names) != count:
+        raise ValueError(f"colors must name one colour per racer ({count}), got {len(names)}")
+    hexes = []
+    for c in names:
+        if isinstance(c, str) and c in PALETTE:
+            hexes.append(PALETTE[c])
+            continue
+        try:
+            hexes.append(style(c)["color"])  # a line's colour in the book's figures
+        except ValueError:
+            raise ValueError(
+                f"each colour must be a name in quad2d.plotting.PALETTE {sorted(PALETTE)} "
+                f"or a key of quad2d.plotting.style, got {c!r}"
+            ) from None
+    if len(set(hexes)) != count:
+        raise ValueError(f"the racers need distinct colours, got {names} (colours {hexes})")
+    return hexes
 
 
 def _optional_time(value: float):
@@ -178,8 +187,10 @@ def race_payload(track: Track, racers, *, max_frames: int | None = MAX_RACE_FRAM
         always the first and the last (default :data:`MAX_RACE_FRAMES`; None
         keeps them all).  Pass and crash times come from every sample.
     colors : sequence of str, optional
-        One name of :data:`quad2d.plotting.PALETTE` per racer, distinct;
-        default the first of :data:`RACER_COLORS`.
+        One colour per racer, distinct: a name of
+        :data:`quad2d.plotting.PALETTE` (``"blue"``) or a key of
+        :func:`quad2d.plotting.style` (``"ppo"``: the colour of that line in
+        the book's figures); default the first of :data:`RACER_COLORS`.
 
     Returns
     -------
@@ -268,8 +279,10 @@ def animate_race(
         At most this many samples per racer go to the page (default
         :data:`MAX_RACE_FRAMES`); None sends them all.
     colors : sequence of str, optional
-        One distinct name of :data:`quad2d.plotting.PALETTE` per racer;
-        default :data:`RACER_COLORS` in order.
+        One distinct colour per racer, a name of :data:`quad2d.plotting.PALETTE`
+        or a key of :func:`quad2d.plotting.style` (so a racer has the colour
+        of its line in the chapter's figures); default :data:`RACER_COLORS`
+        in order.
 
     Returns
     -------
