@@ -27,6 +27,7 @@ parts:
     chapters:
       - file: book/12_learning_to_hover
       - file: book/13_policy_gradients
+      - file: book/14_racing
   - caption: Appendices
     numbered: false
     chapters:

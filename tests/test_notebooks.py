@@ -127,7 +127,8 @@ print(json.dumps(failed))
 
 #: The learning chapters: solutions that run on their own too (they fly Params.realistic()
 #: throughout, so the vehicle rule of chapters 6-11 does not apply).
-LEARNING = ["book/12_learning_to_hover.ipynb", "book/13_policy_gradients.ipynb"]
+LEARNING = ["book/12_learning_to_hover.ipynb", "book/13_policy_gradients.ipynb",
+            "book/14_racing.ipynb"]
 
 
 @pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED + LEARNING)
