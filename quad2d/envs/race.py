@@ -25,7 +25,10 @@ Reward (per action)
     centre of the gate that was next (m) (Kaufmann et al. 2023; Song et al.
     2021); plus :data:`PASS_BONUS` per gate passed; minus
     :data:`CRASH_PENALTY` on a crash; minus :data:`RATE_WEIGHT` times the
-    squared change of the action.
+    squared change of the action.  ``reward="distance"`` replaces the
+    progress by ``-DISTANCE_WEIGHT`` times the distance from C to the centre
+    of the gate due next after the step (m): the plain distance-to-gate reward
+    that progress improves on (the rest of the reward is the same).
 Termination
     A crash (a post touched, part of the vehicle below ground, the centre out
     of the arena), or ``laps`` laps completed.
@@ -53,7 +56,8 @@ from ..race.gates import race_step
 from ..race.tracks import Track, builtin_track
 from .base import QuadEnv, QuadVectorEnv
 
-__all__ = ["RaceTask", "RaceEnv", "RaceVectorEnv", "PASS_BONUS", "CRASH_PENALTY", "RATE_WEIGHT", "START_NOISE"]
+__all__ = ["RaceTask", "RaceEnv", "RaceVectorEnv", "PASS_BONUS", "CRASH_PENALTY", "RATE_WEIGHT", "DISTANCE_WEIGHT",
+           "REWARDS", "START_NOISE"]
 
 #: Reward for each gate passed.
 PASS_BONUS = 10.0
@@ -61,6 +65,11 @@ PASS_BONUS = 10.0
 CRASH_PENALTY = 10.0
 #: Weight of the squared change of the action between steps.
 RATE_WEIGHT = 0.01
+#: Weight of the distance to the next gate in the ``"distance"`` reward, 1/m per action
+#: (0.02: a vehicle 3 m away loses about what it would gain by flying at 3 m/s).
+DISTANCE_WEIGHT = 0.02
+#: The rewards a race can be trained on: ``"progress"`` (the default) and ``"distance"``.
+REWARDS = ("progress", "distance")
 #: Half-ranges of the start offsets: y, z (m), phi (rad), y_dot, z_dot (m/s), phi_dot (rad/s).
 START_NOISE = np.array([0.2, 0.2, 0.1, 0.2, 0.2, 0.5])
 #: Scales of the observation: positions (m), velocity (m/s), body rate (rad/s); and its bound.
@@ -90,13 +99,18 @@ class RaceTask:
         The track, or the name of a built-in one.
     laps : int
         Laps after which an episode ends (terminated).
+    reward : {"progress", "distance"}
+        The shaping term of the reward (see the module docstring).
     """
 
-    def __init__(self, track="loop", laps=1):
+    def __init__(self, track="loop", laps=1, reward="progress"):
         self.track = _track(track)
         if isinstance(laps, bool) or not isinstance(laps, (int, np.integer)) or laps < 1:
             raise ValueError(f"laps must be a whole number >= 1, got {laps!r}")
+        if reward not in REWARDS:
+            raise ValueError(f"reward must be one of {list(REWARDS)}, got {reward!r}")
         self.laps = int(laps)
+        self.reward_kind = reward
         self._gates = self.track.arrays()
         high = np.full(13, OBS_LIMIT, dtype=np.float32)
         high[10:12] = 1.0
@@ -121,11 +135,11 @@ class RaceTask:
         if self._memory is None or self._memory["next"].size != n:
             self._memory = {"next": np.zeros(n, dtype=int), "passed": np.zeros(n, dtype=int),
                             "crashed": np.zeros(n, dtype=bool), "prev": batch.state,
-                            "progress": np.zeros(n), "new_passes": np.zeros(n, dtype=int),
+                            "progress": np.zeros(n), "distance": np.zeros(n), "new_passes": np.zeros(n, dtype=int),
                             "new_crash": np.zeros(n, dtype=bool), "action": np.zeros((n, 2))}
         m = self._memory
         state = batch.state
-        for key in ("next", "passed", "progress", "new_passes", "action"):
+        for key in ("next", "passed", "progress", "distance", "new_passes", "action"):
             m[key][index] = 0
         m["crashed"][index] = False
         m["new_crash"][index] = False
@@ -147,6 +161,7 @@ class RaceTask:
         m["progress"] = before - after
         m["new_passes"] = passed
         m["new_crash"] = crashed & ~m["crashed"]
+        m["distance"] = np.hypot(*(x[:, :2] - self._gates["center"][nxt]).T)
         m["next"], m["passed"], m["crashed"] = nxt, m["passed"] + passed, m["crashed"] | crashed
         m["prev"] = x
         self._seen = batch.x
@@ -168,12 +183,13 @@ class RaceTask:
         return np.clip(np.concatenate(parts, axis=1), -OBS_LIMIT, OBS_LIMIT).astype(dtype)
 
     def reward(self, batch, action) -> np.ndarray:
-        """Rewards, shape (N,): progress + pass bonus - crash penalty - action-rate penalty."""
+        """Rewards, shape (N,): progress (or distance) + pass bonus - crash penalty - action-rate penalty."""
         m = self._sync(batch)
         action = np.asarray(action, dtype=float)
         rate = np.sum((action - m["action"]) ** 2, axis=1)
         m["action"] = action.copy()
-        return m["progress"] + PASS_BONUS * m["new_passes"] - CRASH_PENALTY * m["new_crash"] - RATE_WEIGHT * rate
+        shaping = m["progress"] if self.reward_kind == "progress" else -DISTANCE_WEIGHT * m["distance"]
+        return shaping + PASS_BONUS * m["new_passes"] - CRASH_PENALTY * m["new_crash"] - RATE_WEIGHT * rate
 
     def terminated(self, batch) -> np.ndarray:
         """Crashes or completed races, shape (N,) bool."""
@@ -216,11 +232,13 @@ class RaceEnv(QuadEnv):
         Laps per episode.
     gusts : bool or dict, optional
         A gust per episode (see :data:`quad2d.envs.GUSTS`).
+    reward : {"progress", "distance"}
+        The reward's shaping term (see :mod:`quad2d.envs.race`).
     """
 
     def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=500,
-                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None):
-        super().__init__(RaceTask(track, laps), params, action_mode, dt, substeps, max_steps,
+                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress"):
+        super().__init__(RaceTask(track, laps, reward), params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)
 
     def reset(self, *, seed=None, options=None):
@@ -248,13 +266,13 @@ class RaceVectorEnv(QuadVectorEnv):
     ----------
     num_envs : int
         Number of sub-environments N.
-    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, track, laps, gusts : see RaceEnv
+    params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, track, laps, gusts, reward : see RaceEnv
         As for :class:`RaceEnv` (``render_mode`` must be None).
     """
 
     def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=500,
-                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None):
-        super().__init__(RaceTask(track, laps), num_envs, params, action_mode, dt, substeps, max_steps,
+                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress"):
+        super().__init__(RaceTask(track, laps, reward), num_envs, params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)
 
     def _restart(self, index: np.ndarray) -> None:
