@@ -10,7 +10,7 @@ import pytest
 
 import quad2d.envs  # noqa: F401  (registers the ids)
 from quad2d import Params
-from quad2d.envs.race import CRASH_PENALTY, PASS_BONUS, RaceTask
+from quad2d.envs.race import CRASH_PENALTY, DISTANCE_WEIGHT, PASS_BONUS, RATE_WEIGHT, RaceTask
 from quad2d.race import builtin_track, make_track
 
 P = Params.realistic()
@@ -73,6 +73,20 @@ def test_progress_is_rewarded_and_a_pass_earns_the_bonus():
     assert np.allclose(obs[:4], posts.ravel() / 5.0, atol=1e-5)
 
 
+def test_the_distance_reward_charges_the_distance_to_the_gate_due_next():
+    env = _single(reward="distance")
+    hover = np.array([HOVER, HOVER], dtype=np.float32)
+    env.reset(seed=0, options={"state": [-0.2, 1.2, 0.0, 6.0, 0.0, 0.0]})
+    _, r1, _, _, _ = env.step(hover)  # 0.08 m before gate 0's centre: a small charge, no bonus
+    d1 = np.hypot(*(env.state[:2] - builtin_track("loop").gates[0].center))
+    first_change = RATE_WEIGHT * 2 * HOVER**2  # the action moved from zero to hover
+    assert math.isclose(r1, -DISTANCE_WEIGHT * d1 - first_change, rel_tol=0, abs_tol=1e-6) and 0.07 < d1 < 0.09
+    _, r2, _, _, info = env.step(hover)  # through gate 0: the bonus, and now the far gate 1 is charged
+    d2 = np.hypot(*(env.state[:2] - builtin_track("loop").gates[1].center))
+    assert info["gates_passed"] == 1 and d2 > 3.0
+    assert math.isclose(r2, PASS_BONUS - DISTANCE_WEIGHT * d2, rel_tol=0, abs_tol=1e-6)
+
+
 def test_a_post_ends_the_episode_with_the_penalty():
     env = _single()
     env.reset(seed=0, options={"state": [-0.1, 1.7, 0.0, 5.0, 0.0, 0.0]})  # straight into the top post
@@ -96,3 +110,5 @@ def test_bad_settings_are_refused():
         RaceTask("loop", laps=0)
     with pytest.raises(ValueError, match="track must be"):
         RaceTask(3)
+    with pytest.raises(ValueError, match="reward must be one of"):
+        RaceTask("loop", reward="speed")
