@@ -1,18 +1,21 @@
-"""Learning curves in success rate: a callback that evaluates the policy as it learns.
+"""Learning curves: callbacks that evaluate the policy as it learns.
 
-:class:`SuccessCurve` is passed as ``callback=`` to any learner.  Every
-``every`` iterations it evaluates the current policy on the same ``episodes``
-held-out starts (seeds from ``seed``, below the training seeds and apart from
-the final 1000-start test at seed 0) and records the success rate against the
-training wall-clock (its own time excluded) and env steps; with ``stop_at``
-it ends training once that success rate is reached.
+:class:`SuccessCurve` (hovering) and :class:`LapCurve` (racing) are passed as
+``callback=`` to any learner.  Every ``every`` iterations they evaluate the
+current policy on the same ``episodes`` held-out starts (seeds from ``seed``,
+below the training seeds and apart from the final tests at seed 0) and
+record the result against the training wall-clock (their own time excluded)
+and env steps; with ``stop_at`` a :class:`SuccessCurve` ends training once
+that success rate is reached.
 """
 
 from __future__ import annotations
 
-from .evaluate import evaluate
+import math
 
-__all__ = ["SuccessCurve", "CURVE_SEED"]
+from .evaluate import evaluate, evaluate_race
+
+__all__ = ["SuccessCurve", "LapCurve", "CURVE_SEED"]
 
 #: First seed of the starts the learning curves are measured on.
 CURVE_SEED = 500_000
@@ -71,3 +74,57 @@ class SuccessCurve:
         level : float
         """
         return next((p for p in self.points if p["success_rate"] >= level), None)
+
+
+class LapCurve:
+    """Record gates, finished laps and lap times of a racer while it trains.
+
+    Every ``every`` iterations the deterministic policy flies one lap from
+    each of ``episodes`` fixed starts of ``quad2d/Race-v0``
+    (:func:`~quad2d.learn.evaluate.evaluate_race`, nominal vehicle).
+
+    Parameters
+    ----------
+    episodes : int
+        Starts per evaluation.
+    every : int
+        Evaluate after every ``every`` iterations.
+    seed : int
+        First seed of the evaluation starts.
+    env_kwargs : dict, optional
+        Environment options (the training's; its randomisation is left out
+        by :func:`~quad2d.learn.evaluate.evaluate_race`).
+
+    Attributes
+    ----------
+    points : list of dict
+        One per evaluation: the learner's record (``iteration``,
+        ``env_steps``, ``seconds``, ...) with ``gate_pass_rate``,
+        ``finish_rate`` and ``lap_time`` (the median lap time of the finished
+        laps, s; NaN if none).
+    """
+
+    def __init__(self, episodes: int = 16, every: int = 5, seed: int = CURVE_SEED, env_kwargs=None):
+        self.episodes, self.every, self.seed, self.env_kwargs = episodes, every, seed, env_kwargs
+        self.points: list[dict] = []
+
+    def __call__(self, policy, record) -> bool:
+        """Evaluate (every ``every`` iterations); never asks to stop.
+
+        Parameters
+        ----------
+        policy : Policy
+        record : dict
+            The learner's history record of this iteration.
+        """
+        if record["iteration"] % self.every:
+            return False
+        res = evaluate_race(policy, self.episodes, self.seed, self.env_kwargs)
+        lap = res["lap_time_p50"]
+        self.points.append({**record, "gate_pass_rate": res["gate_pass_rate"], "finish_rate": res["finish_rate"],
+                            "lap_time": math.nan if lap is None else lap})
+        return False
+
+    def first_lap(self):
+        """The first point at which a lap was completed from one of the starts, or None."""
+        return next((p for p in self.points if p["finish_rate"] > 0), None)

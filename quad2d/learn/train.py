@@ -7,35 +7,38 @@ import time
 
 from .presets import config
 
-__all__ = ["train", "ALGOS"]
+__all__ = ["train", "learner", "ALGOS"]
 
 
-def _es(env_id, seed, iterations, env_kwargs, progress):
-    from .es import train_es
+def learner(algo: str):
+    """The training function of a learner, ``(env_id, seed, config, env_kwargs, progress, callback) -> (policy, history)``.
 
-    return train_es(env_id, seed, config(env_id, "es", iterations), env_kwargs, progress)
+    Parameters
+    ----------
+    algo : str
+        One of :data:`ALGOS`.
+
+    Returns
+    -------
+    callable
+        :func:`~quad2d.learn.es.train_es`, :func:`~quad2d.learn.ppo.train_ppo`,
+        :func:`~quad2d.learn.bptt.train_bptt` or :func:`~quad2d.learn.reinforce.train_reinforce`.
+    """
+    if algo == "es":
+        from .es import train_es as fn
+    elif algo == "ppo":
+        from .ppo import train_ppo as fn
+    elif algo == "bptt":
+        from .bptt import train_bptt as fn
+    elif algo == "reinforce":
+        from .reinforce import train_reinforce as fn
+    else:
+        raise ValueError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGOS)}")
+    return fn
 
 
-def _ppo(env_id, seed, iterations, env_kwargs, progress):
-    from .ppo import train_ppo
-
-    return train_ppo(env_id, seed, config(env_id, "ppo", iterations), env_kwargs, progress)
-
-
-def _bptt(env_id, seed, iterations, env_kwargs, progress):
-    from .bptt import train_bptt
-
-    return train_bptt(env_id, seed, config(env_id, "bptt", iterations), env_kwargs, progress)
-
-
-def _reinforce(env_id, seed, iterations, env_kwargs, progress):
-    from .reinforce import train_reinforce
-
-    return train_reinforce(env_id, seed, config(env_id, "reinforce", iterations), env_kwargs, progress)
-
-
-#: The learners by name.
-ALGOS = {"es": _es, "ppo": _ppo, "bptt": _bptt, "reinforce": _reinforce}
+#: The learners' names.
+ALGOS = ("bptt", "es", "ppo", "reinforce")
 
 
 def train(env_id: str, algo: str, seed: int, out, iterations=None, env_kwargs=None, progress=None) -> dict:
@@ -82,7 +85,7 @@ def train(env_id: str, algo: str, seed: int, out, iterations=None, env_kwargs=No
     if not os.path.isdir(folder):
         raise ValueError(f"the folder of --out ({folder!r}) does not exist")
     t0 = time.perf_counter()
-    policy, history = ALGOS[algo](env_id, int(seed), iterations, env_kwargs, progress)
+    policy, history = learner(algo)(env_id, int(seed), config(env_id, algo, iterations), env_kwargs, progress)
     seconds = time.perf_counter() - t0
     policy.save(out)
     last = history[-1]
