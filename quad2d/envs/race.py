@@ -62,7 +62,7 @@ __all__ = ["RaceTask", "RaceEnv", "RaceVectorEnv", "PASS_BONUS", "CRASH_PENALTY"
 #: Reward for each gate passed.
 PASS_BONUS = 10.0
 #: Penalty for a crash.
-CRASH_PENALTY = 10.0
+CRASH_PENALTY = 5.0
 #: Weight of the squared change of the action between steps.
 RATE_WEIGHT = 0.01
 #: Weight of the distance to the next gate in the ``"distance"`` reward, 1/m per action

@@ -61,6 +61,9 @@ class PPOConfig:
         Entropy bonus weight.
     max_grad : float
         Gradient norm clip.
+    anneal : bool
+        Decrease both step sizes linearly to zero over the iterations (the
+        last updates then refine the policy instead of moving it about).
     """
 
     iterations: int = 60
@@ -77,6 +80,7 @@ class PPOConfig:
     init_log_std: float = -1.0
     entropy_coef: float = 0.0
     max_grad: float = 1.0
+    anneal: bool = False
 
 
 def gae(rewards, values, next_values, dones, gamma: float, lam: float) -> np.ndarray:
@@ -176,6 +180,8 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
     bar = Progress(cfg.iterations, "PPO", progress)
     T, N = cfg.steps, cfg.envs
     for it in range(cfg.iterations):
+        if cfg.anneal:
+            opt_pi.lr, opt_v.lr = (cfg.lr * (1.0 - it / cfg.iterations), cfg.lr_value * (1.0 - it / cfg.iterations))
         # 1. rollout
         O: np.ndarray = np.zeros((T, N, n_obs)); A: np.ndarray = np.zeros((T, N, 2)); LP: np.ndarray = np.zeros((T, N))
         R = np.zeros((T, N)); D = np.zeros((T, N), dtype=bool); V = np.zeros((T, N)); V1 = np.zeros((T, N))

@@ -2,9 +2,17 @@
 
 The learners' own defaults (:class:`~quad2d.learn.es.ESConfig`,
 :class:`~quad2d.learn.ppo.PPOConfig`, ...) are tuned on ``quad2d/Hover-v0``;
-racing needs others (longer episodes, a longer horizon).  :func:`config`
-returns the settings for a pair of environment and learner, :func:`env_kwargs`
-the environment options the tuned training uses.
+racing needs others.  :func:`config` returns the settings for a pair of
+environment and learner, :func:`env_kwargs` the environment options the tuned
+training uses.
+
+Racing (``quad2d/Race-v0``, PPO): 300 iterations of 256 sub-environments x
+64 steps (4.9 M steps, about two minutes on one core), step sizes annealed to
+zero, on randomised vehicles (:data:`quad2d.envs.DOMAIN_RANDOMISATION`) with a
+gust in every episode (:data:`quad2d.envs.GUSTS`).  With the hover settings
+(128 x 32 steps) the racer settles, after a first lap or two, on passing one
+gate and hovering; a larger batch gives every update laps from many starts
+and vehicles.
 """
 
 from __future__ import annotations
@@ -18,13 +26,13 @@ __all__ = ["config", "env_kwargs"]
 def _race_ppo():
     from .ppo import PPOConfig
 
-    return PPOConfig()
+    return PPOConfig(iterations=300, envs=256, steps=64, anneal=True)
 
 
 _PRESETS = {("quad2d/Race-v0", "ppo"): _race_ppo}
 
 #: Environment options of the tuned training, per environment id.
-_ENV_KWARGS: dict = {"quad2d/Race-v0": {}}
+_ENV_KWARGS: dict = {"quad2d/Race-v0": {"domain_randomisation": True, "gusts": True}}
 
 
 def env_kwargs(env_id: str) -> dict:
