@@ -451,3 +451,77 @@ def test_cli_refuses_bad_race_options(tmp_path, monkeypatch, capsys, args, messa
     captured = capsys.readouterr()
     assert message in captured.err and captured.out == ""
     assert set(os.listdir(tmp_path)) == before
+
+
+def _tiny_race_runs():
+    from quad2d.learn.parallel import Run
+    from quad2d.learn.ppo import PPOConfig
+
+    cfg = PPOConfig(iterations=3, envs=16, steps=16, minibatch=64)
+    return [Run("quad2d/Race-v0", "ppo", seed, cfg, {"domain_randomisation": True, "gusts": True},
+                {"episodes": 4, "every": 1}) for seed in (0, 1)]
+
+
+def test_runs_trained_side_by_side_equal_the_runs_trained_here():
+    from quad2d.learn.parallel import train_many
+
+    runs = _tiny_race_runs()
+    apart, here = train_many(runs, processes=2), train_many(runs, processes=1)
+    for (p1, h1, c1), (p2, h2, c2) in zip(apart, here):
+        assert np.array_equal(p1.theta, p2.theta) and np.array_equal(p1.log_std, p2.log_std)
+        np.testing.assert_array_equal([r["mean_return"] for r in h1], [r["mean_return"] for r in h2])  # NaN: none ended
+        assert [len(c1), len(c2)] == [3, 3]
+        assert [p["gate_pass_rate"] for p in c1] == [p["gate_pass_rate"] for p in c2]
+    assert not np.array_equal(apart[0][0].theta, apart[1][0].theta)  # two seeds, two policies
+
+
+def test_lap_curve_records_the_race_evaluation_of_the_policy_as_it_stands():
+    from quad2d.learn import evaluate_race
+    from quad2d.learn.curves import CURVE_SEED, LapCurve
+
+    net = MLP((13, 8, 2), squash=True)
+    policy = Policy(net, net.init(np.random.default_rng(0)), env_id="quad2d/Race-v0")
+    curve = LapCurve(episodes=4, every=2)
+    assert curve(policy, {"iteration": 1, "env_steps": 10, "seconds": 0.1}) is False and curve.points == []
+    curve(policy, {"iteration": 2, "env_steps": 20, "seconds": 0.2})
+    report = evaluate_race(policy, 4, CURVE_SEED)
+    point = curve.points[0]
+    assert point["env_steps"] == 20 and point["gate_pass_rate"] == report["gate_pass_rate"]
+    assert point["finish_rate"] == report["finish_rate"] == 0.0 and np.isnan(point["lap_time"])
+    assert curve.first_lap() is None
+
+
+def test_train_many_refuses_bad_input():
+    from quad2d.learn.parallel import Run, train_many
+
+    with pytest.raises(ValueError, match="non-empty sequence"):
+        train_many([])
+    with pytest.raises(ValueError, match="processes"):
+        train_many(_tiny_race_runs(), processes=0)
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        train_many([Run("quad2d/Race-v0", "sac", 0)], processes=1)
+
+
+def test_a_recorded_flight_is_the_closed_form_climb_and_ends_at_the_lap():
+    from quad2d.learn.flights import fly
+    from quad2d.race import follow
+
+    track = _column()
+    run = fly(_climber(), state=[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], env_kwargs={"track": track})
+    p = Params.realistic()
+    a = CLIMB * p.m * p.g / p.m - p.g
+    assert run.event is None and run.method == "rk4" and run.x.shape == (run.t.size, 6) == (run.u.shape[0], 6)
+    np.testing.assert_allclose(np.diff(run.t), 0.02)
+    np.testing.assert_allclose(run.z, 0.5 + 0.5 * a * run.t**2, atol=1e-12)  # RK4 is exact on a parabola
+    np.testing.assert_allclose(run.u[:, 0], CLIMB * p.m * p.g)
+    log = follow(track, run.t, run.x, p.l)
+    assert log.finished[0] and log.lap_time[0] == pytest.approx(_climb_lap_time(p.m), rel=1e-10)
+    assert run.t[-1] - 0.02 < log.lap_time[0] <= run.t[-1]  # the episode ends at the step of the last gate
+
+
+def test_a_recorded_flight_that_hits_the_ground_is_a_crash():
+    from quad2d.learn.flights import fly
+
+    falling = ControllerPolicy(lambda t, x: np.zeros((len(x), 2)))
+    run = fly(falling, state=[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], env_kwargs={"track": _column()})
+    assert run.event == "crash" and run.z[-1] < 0.5 and run.t[-1] == pytest.approx(0.02 * (run.t.size - 1))
