@@ -22,13 +22,14 @@ Training.  PPO learns ``quad2d/Race-v0`` from scratch with seed 0, the tuned
 settings (:func:`quad2d.learn.presets.config` and
 :func:`~quad2d.learn.presets.env_kwargs`), on one core.  After every
 iteration the deterministic policy flies one lap from each of
-``LAP_STARTS`` fixed starts (:func:`quad2d.learn.evaluate_race`, seeds from
-:data:`quad2d.learn.curves.CURVE_SEED`); the rows are the training seconds
+``LAP_STARTS`` fixed starts (:class:`quad2d.learn.curves.LapCurve`: the
+nominal vehicle, seeds from :data:`~quad2d.learn.curves.CURVE_SEED`); the rows are the training seconds
 (those evaluations excluded) and env steps at which a lap is first completed,
 and at the end of training, whose row holds the final policy's
 :func:`~quad2d.learn.evaluate_race` report on 100 unseen starts, nominal and
 perturbed (mass, gust, both).  Target: training within 3 minutes, what the
-book's build allows.
+book's build allows.  A last row compares the nominal median lap time with
+the time-optimal lap of the same track: target within 10 %.
 """
 
 from __future__ import annotations
@@ -43,8 +44,12 @@ from benchlib import Result, Target, skipped, standalone
 MAX_SECONDS = 60.0
 #: Training budget of the book's racer, s.
 MAX_TRAINING_SECONDS = 180.0
+#: The learned racer's median lap may be this much longer than the time-optimal one (the racing goal).
+MAX_LAP_RATIO = 1.1
 #: Fixed starts the policy flies after each training iteration.
 LAP_STARTS = 8
+#: Iterations between the points of the learning curve kept in the results (and the first lap's).
+CURVE_EVERY = 10
 
 
 def _env_rate(env_id: str, N: int, steps: int) -> float:
@@ -79,26 +84,22 @@ def _number(x):
     return None if x != x else float(x)
 
 
-class FirstLap:
-    """Training callback: fly one lap from the fixed starts after each iteration; note when one is first done."""
+#: Time-optimal laps solved in this run, by track name (the training rows compare with them).
+_OPTIMAL: dict = {}
 
-    def __init__(self, env_kwargs):
-        self.env_kwargs = env_kwargs
-        self.curve: list = []
-        self.first = None
 
-    def __call__(self, policy, record) -> bool:
-        from quad2d.learn import evaluate_race
-        from quad2d.learn.curves import CURVE_SEED
+def _optimal_lap_time(track) -> float:
+    """The time-optimal lap time of a track (a built-in's name or a Track), s, solved once per run."""
+    from quad2d import Params
+    from quad2d.race import builtin_track, time_optimal
 
-        res = evaluate_race(policy, LAP_STARTS, CURVE_SEED, self.env_kwargs)
-        point = {"iteration": record["iteration"], "env_steps": int(record["env_steps"]),
-                 "seconds": record["seconds"], "finish_rate": res["finish_rate"],
-                 "gate_pass_rate": res["gate_pass_rate"], "best_lap_s": res["lap_time_min"]}
-        self.curve.append(point)
-        if self.first is None and res["finish_rate"] > 0:
-            self.first = point
-        return False
+    key = track if isinstance(track, str) else None
+    if key not in _OPTIMAL:
+        lap = time_optimal(builtin_track(track) if isinstance(track, str) else track, Params.realistic())
+        if key is None:
+            return lap.lap_time
+        _OPTIMAL[key] = lap
+    return _OPTIMAL[key].lap_time
 
 
 def training() -> list:
@@ -106,24 +107,26 @@ def training() -> list:
     from dataclasses import asdict
 
     from quad2d.learn import evaluate_race, presets
+    from quad2d.learn.curves import LapCurve
     from quad2d.learn.ppo import train_ppo
 
     env_id = "quad2d/Race-v0"
     cfg, kw = presets.config(env_id, "ppo"), presets.env_kwargs(env_id)
-    clock = FirstLap(kw)
-    policy, history = train_ppo(env_id, seed=0, config=cfg, env_kwargs=kw, callback=clock)
-    last = history[-1]
-    curve = [[p["iteration"], p["env_steps"], round(p["seconds"], 2), p["finish_rate"], p["gate_pass_rate"]]
-             for p in clock.curve]
+    laps = LapCurve(episodes=LAP_STARTS, every=1, env_kwargs=kw)
+    policy, history = train_ppo(env_id, seed=0, config=cfg, env_kwargs=kw, callback=laps)
+    last, first = history[-1], laps.first_lap()  # evaluated every iteration; every CURVE_EVERY-th kept
+    curve = [[p["iteration"], int(p["env_steps"]), round(p["seconds"], 2), p["finish_rate"], p["gate_pass_rate"]]
+             for p in laps.points if p["iteration"] % CURVE_EVERY == 0 or p is first]
     name = "PPO racer: training until it first completes a lap"
-    if clock.first is None:
+    if first is None:
         rows = [skipped("race_ppo_seconds_to_first_lap", name, "s",
                         f"no lap from the {LAP_STARTS} fixed starts in {len(history)} iterations "
                         f"({last['seconds']:.0f} s)")]
     else:
-        rows = [Result(id="race_ppo_seconds_to_first_lap", name=name, value=clock.first["seconds"], unit="s",
-                       details={"env_steps": clock.first["env_steps"], "iteration": clock.first["iteration"],
-                                "lap_s": clock.first["best_lap_s"], "starts": LAP_STARTS})]
+        rows = [Result(id="race_ppo_seconds_to_first_lap", name=name, value=first["seconds"], unit="s",
+                       details={"env_steps": int(first["env_steps"]), "iteration": first["iteration"],
+                                "finish_rate": first["finish_rate"], "lap_s": first["lap_time"],
+                                "starts": LAP_STARTS})]
     reports = {p: evaluate_race(policy, 100, 0, kw, p) for p in ("none", "mass", "gust", "both")}
     rows.append(Result(
         id="race_ppo_seconds_to_final", name=f"PPO racer: training to the final policy ({len(history)} iterations)",
@@ -133,6 +136,16 @@ def training() -> list:
                  "curve_columns": ["iteration", "env_steps", "seconds", "finish_rate", "gate_pass_rate"],
                  "curve": curve},
     ))
+    nominal = reports["none"]
+    if nominal["lap_time_p50"] is not None:
+        optimal = _optimal_lap_time(kw.get("track", "loop"))
+        rows.append(Result(
+            id="race_ppo_lap_time", name="PPO racer: median lap time, 100 unseen starts, against the time-optimal lap",
+            value=nominal["lap_time_p50"], unit="s", target=Target("ratio", "<=", MAX_LAP_RATIO),
+            ratio=nominal["lap_time_p50"] / optimal, ratio_of="learned median lap / time-optimal lap",
+            details={"optimal_lap_s": optimal, "finish_rate": nominal["finish_rate"],
+                     "gate_pass_rate": nominal["gate_pass_rate"]},
+        ))
     return rows
 
 
@@ -148,6 +161,7 @@ def baseline(track_name: str = "loop") -> list:
     cpu0 = time.process_time()
     lap = time_optimal(track, Params.realistic())
     cpu = time.process_time() - cpu0
+    _OPTIMAL[track_name] = lap
     return [Result(
         id=f"race_optimal_{track_name}",
         name=f"time-optimal lap of the {track_name!r} track ({track.n_gates} gates), SLSQP",
