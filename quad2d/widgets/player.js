@@ -1121,7 +1121,7 @@ function drawGate(ctx, race, k, passedBy, map) {
   ctx.textAlign = "center";
   ctx.textBaseline = "middle";
   const [ty, tz] = [by - ay, bz - az].map((v) => v / (Math.hypot(by - ay, bz - az) || 1)); // along the opening
-  ctx.fillText(String(k + 1), X(by) + 11 * ty, Y(bz) - 11 * tz); // beyond the second post
+  ctx.fillText(String(k), X(by) + 11 * ty, Y(bz) - 11 * tz); // beyond the second post; numbered from 0 as in quad2d.race
 }
 
 // A racer at the state s, in its colour: the arm (u px from C to a tip),
