@@ -152,7 +152,7 @@ def test_exercise_solutions_run_on_their_own(path):
     assert not failed, f"{path}: solutions that do not run on their own: {failed}"
 
 
-@pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED)
+@pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED + LEARNING)
 def test_exercises_have_a_difficulty(path):
     nb = json.loads((ROOT / path).read_text())
     markdown = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
@@ -164,7 +164,7 @@ def test_exercises_have_a_difficulty(path):
         )
 
 
-@pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED)
+@pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED + LEARNING)
 def test_exercises_are_referred_to_by_label(path):
     # "exercise 3" breaks when exercises move and renders as the book-wide number; {numref} does not.
     nb = json.loads((ROOT / path).read_text())
@@ -172,7 +172,7 @@ def test_exercises_are_referred_to_by_label(path):
     assert not re.findall(r"\bexercises? \d", markdown, flags=re.I), f"{path}: exercise referred to by number"
 
 
-@pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED)
+@pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED + LEARNING)
 def test_prose_numbers_are_not_in_code_notation(path):
     # "7.1e+05" is code; quad2d.prose.sci writes 7.1 x 10^5 for the prose.
     nb = json.loads((ROOT / path).read_text())
@@ -180,7 +180,7 @@ def test_prose_numbers_are_not_in_code_notation(path):
     assert not re.findall(r"\{glue:text\}`[\w]+:[^`]*[eE]`", markdown), f"{path}: a glued number in e-notation"
 
 
-@pytest.mark.parametrize("path", SELF_CONTAINED)
+@pytest.mark.parametrize("path", SELF_CONTAINED + LEARNING)
 def test_figures_have_numbered_captions_and_alt_text(path):
     nb = json.loads((ROOT / path).read_text())
     markdown = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
