@@ -21,7 +21,36 @@ __all__ = ["SuccessCurve", "LapCurve", "CURVE_SEED"]
 CURVE_SEED = 500_000
 
 
-class SuccessCurve:
+class _Curve:
+    """What both curves share: evaluate every ``every`` iterations and keep the points."""
+
+    def __init__(self, episodes: int, every: int, seed: int, env_kwargs):
+        self.episodes, self.every, self.seed, self.env_kwargs = episodes, every, seed, env_kwargs
+        self.points: list[dict] = []
+
+    def _measure(self, policy) -> dict:
+        raise NotImplementedError
+
+    def _stop(self, point: dict) -> bool:
+        return False
+
+    def __call__(self, policy, record) -> bool:
+        """Evaluate (every ``every`` iterations); return True to stop training.
+
+        Parameters
+        ----------
+        policy : Policy
+        record : dict
+            The learner's history record of this iteration.
+        """
+        if record["iteration"] % self.every:
+            return False
+        point = {**record, **self._measure(policy)}
+        self.points.append(point)
+        return self._stop(point)
+
+
+class SuccessCurve(_Curve):
     """Record ``(iteration, env_steps, seconds, success_rate)`` while training.
 
     Parameters
@@ -47,24 +76,15 @@ class SuccessCurve:
 
     def __init__(self, env_id: str = "quad2d/Hover-v0", episodes: int = 200, every: int = 5, stop_at=None,
                  seed: int = CURVE_SEED, env_kwargs=None):
-        self.env_id, self.episodes, self.every, self.stop_at = env_id, episodes, every, stop_at
-        self.seed, self.env_kwargs = seed, env_kwargs
-        self.points: list[dict] = []
+        super().__init__(episodes, every, seed, env_kwargs)
+        self.env_id, self.stop_at = env_id, stop_at
 
-    def __call__(self, policy, record) -> bool:
-        """Evaluate (every ``every`` iterations); return True to stop.
-
-        Parameters
-        ----------
-        policy : Policy
-        record : dict
-            The learner's history record of this iteration.
-        """
-        if record["iteration"] % self.every:
-            return False
+    def _measure(self, policy) -> dict:
         res = evaluate(policy, self.env_id, self.episodes, self.seed, self.env_kwargs)
-        self.points.append({**record, "success_rate": res["success_rate"]})
-        return self.stop_at is not None and res["success_rate"] >= self.stop_at
+        return {"success_rate": res["success_rate"]}
+
+    def _stop(self, point: dict) -> bool:
+        return self.stop_at is not None and point["success_rate"] >= self.stop_at
 
     def first_reaching(self, level: float):
         """The first point whose success rate is at least ``level``, or None.
@@ -76,7 +96,7 @@ class SuccessCurve:
         return next((p for p in self.points if p["success_rate"] >= level), None)
 
 
-class LapCurve:
+class LapCurve(_Curve):
     """Record gates, finished laps and lap times of a racer while it trains.
 
     Every ``every`` iterations the deterministic policy flies one lap from
@@ -105,25 +125,13 @@ class LapCurve:
     """
 
     def __init__(self, episodes: int = 16, every: int = 5, seed: int = CURVE_SEED, env_kwargs=None):
-        self.episodes, self.every, self.seed, self.env_kwargs = episodes, every, seed, env_kwargs
-        self.points: list[dict] = []
+        super().__init__(episodes, every, seed, env_kwargs)
 
-    def __call__(self, policy, record) -> bool:
-        """Evaluate (every ``every`` iterations); never asks to stop.
-
-        Parameters
-        ----------
-        policy : Policy
-        record : dict
-            The learner's history record of this iteration.
-        """
-        if record["iteration"] % self.every:
-            return False
+    def _measure(self, policy) -> dict:
         res = evaluate_race(policy, self.episodes, self.seed, self.env_kwargs)
         lap = res["lap_time_p50"]
-        self.points.append({**record, "gate_pass_rate": res["gate_pass_rate"], "finish_rate": res["finish_rate"],
-                            "lap_time": math.nan if lap is None else lap})
-        return False
+        return {"gate_pass_rate": res["gate_pass_rate"], "finish_rate": res["finish_rate"],
+                "lap_time": math.nan if lap is None else lap}
 
     def first_lap(self):
         """The first point at which a lap was completed from one of the starts, or None."""
