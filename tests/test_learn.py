@@ -428,6 +428,17 @@ def test_cli_trains_and_evaluates_a_racer(tmp_path, capsys):
     assert report["track"] == "reversal" and report["episodes"] == 10 and report["perturbation"] == "mass"
 
 
+def test_cli_racer_options_start_from_the_tuned_ones_of_that_learner(tmp_path, capsys):
+    from quad2d.learn.__main__ import main
+
+    out = tmp_path / "racer.npz"
+    assert main(["train", "quad2d/Race-v0", "--algo", "ppo", "--out", str(out), "--no-gusts", "--iterations", "1"]) == 0
+    assert load_policy(out).env_kwargs == {"domain_randomisation": True, "gusts": False}
+    assert main(["train", "quad2d/Race-v0", "--algo", "es", "--out", str(out), "--iterations", "1"]) == 0
+    assert load_policy(out).env_kwargs == {}  # nothing tuned for ES on Race-v0: the env's defaults
+    capsys.readouterr()
+
+
 @pytest.mark.parametrize(
     "args, message",
     [
@@ -525,3 +536,5 @@ def test_a_recorded_flight_that_hits_the_ground_is_a_crash():
     falling = ControllerPolicy(lambda t, x: np.zeros((len(x), 2)))
     run = fly(falling, state=[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], env_kwargs={"track": _column()})
     assert run.event == "crash" and run.z[-1] < 0.5 and run.t[-1] == pytest.approx(0.02 * (run.t.size - 1))
+    hover_fall = fly(falling, "quad2d/Hover-v0", state=[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], env_kwargs={})
+    assert hover_fall.event == "crash" and hover_fall.t[-1] < 1.0  # Hover reports no "crashed": its end says it

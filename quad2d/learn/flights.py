@@ -53,7 +53,8 @@ def fly(policy, env_id: str = "quad2d/Race-v0", seed: int = 0, state=None, env_k
         us.append(envs.batch.u[0])
         if term[0] or trunc[0]:
             xs.append(envs.final_states[0])
-            crashed = bool(term[0]) and bool(infos["final_info"].get("crashed", np.zeros(1))[0])
+            # A task that reports no "crashed" (Hover) ends an episode early only by a crash.
+            crashed = bool(term[0]) and bool(infos["final_info"].get("crashed", np.ones(1))[0])
             break
         xs.append(envs.state[0])
     us.append(us[-1])
