@@ -3,13 +3,13 @@
     python -m quad2d.learn train quad2d/Hover-v0 --algo es --seed 0 --out policy.npz
     python -m quad2d.learn evaluate policy.npz --env quad2d/Hover-v0 --episodes 1000 --seed 0
     python -m quad2d.learn train quad2d/Race-v0 --algo ppo --seed 0 --out racer.npz [--track loop] [--laps 1]
-        [--gusts] [--domain-randomisation] [--iterations N]
+        [--gusts | --no-gusts] [--domain-randomisation | --no-domain-randomisation] [--iterations N]
     python -m quad2d.learn evaluate racer.npz --episodes 100 --seed 0 [--perturbation none|mass|gust|both]
 
 ``train`` draws a progress bar on stderr, writes the policy (atomically) and
 prints one JSON line; the environment options (action mode, track, laps,
-domain randomisation, gusts; for Race-v0 on top of the tuned training's own,
-:func:`quad2d.learn.presets.env_kwargs`) are saved in the policy file.
+domain randomisation, gusts; on top of the tuned training's own for that env and
+learner, :func:`quad2d.learn.presets.env_kwargs`) are saved in the policy file.
 ``evaluate`` prints one JSON object: for a hover policy the success rate,
 mean return and final-error percentiles (:func:`~quad2d.learn.evaluate.evaluate`);
 for a racer the gate pass, crash and finish rates and the lap-time
@@ -41,10 +41,13 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--algo", required=True, choices=sorted(ALGOS), help="learning algorithm")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--out", required=True, help="where to write the policy (.npz)")
-    t.add_argument("--iterations", type=int, default=None, help="training iterations (default: the algorithm's)")
+    t.add_argument("--iterations", type=int, default=None,
+                   help="training iterations (default: the tuned settings, quad2d.learn.presets)")
     t.add_argument("--action-mode", default=None, choices=["rotors", "rate"], help="default: the env's")
-    t.add_argument("--domain-randomisation", action="store_true", help="a new vehicle (m, I, F_max, drag) per episode")
-    t.add_argument("--gusts", action="store_true", help="a gust per episode")
+    t.add_argument("--domain-randomisation", action=argparse.BooleanOptionalAction, default=None,
+                   help="a new vehicle (m, I, F_max, drag) per episode (default: the tuned settings)")
+    t.add_argument("--gusts", action=argparse.BooleanOptionalAction, default=None,
+                   help="a gust per episode (default: the tuned settings)")
     t.add_argument("--track", default=None, choices=sorted(BUILTIN), help=f"built-in track ({RACE} only)")
     t.add_argument("--laps", type=int, default=None, help=f"laps per episode ({RACE} only)")
     e = sub.add_parser("evaluate", help="evaluate a saved policy")
@@ -63,10 +66,9 @@ def _train_env_kwargs(args) -> dict:
 
     if args.env != RACE and (args.track is not None or args.laps is not None):
         raise ValueError(f"--track and --laps are options of {RACE}, not of {args.env}")
-    kw = env_kwargs(args.env)
+    kw = env_kwargs(args.env, args.algo)
     given = {"action_mode": args.action_mode, "track": args.track, "laps": args.laps,
-             "domain_randomisation": True if args.domain_randomisation else None,
-             "gusts": True if args.gusts else None}
+             "domain_randomisation": args.domain_randomisation, "gusts": args.gusts}
     kw.update({k: v for k, v in given.items() if v is not None})
     return kw
 

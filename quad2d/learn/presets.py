@@ -31,23 +31,26 @@ def _race_ppo():
 
 _PRESETS = {("quad2d/Race-v0", "ppo"): _race_ppo}
 
-#: Environment options of the tuned training, per environment id.
-_ENV_KWARGS: dict = {"quad2d/Race-v0": {"domain_randomisation": True, "gusts": True}}
+#: Environment options of the tuned training, per environment id and learner.
+_ENV_KWARGS: dict = {("quad2d/Race-v0", "ppo"): {"domain_randomisation": True, "gusts": True}}
 
 
-def env_kwargs(env_id: str) -> dict:
-    """The environment options the tuned training of ``env_id`` uses (a new dict; empty: the env's defaults).
+def env_kwargs(env_id: str, algo: str = "ppo") -> dict:
+    """The environment options the tuned training of ``algo`` on ``env_id`` uses (a new dict).
 
     Parameters
     ----------
     env_id : str
         Environment id.
+    algo : str
+        Learner name.
 
     Returns
     -------
     dict
+        Empty where nothing is tuned: the env's own defaults.
     """
-    return copy.deepcopy(_ENV_KWARGS.get(env_id, {}))
+    return copy.deepcopy(_ENV_KWARGS.get((env_id, algo), {}))
 
 
 def config(env_id: str, algo: str, iterations: int | None = None):

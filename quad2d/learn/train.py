@@ -6,6 +6,7 @@ import os
 import time
 
 from .presets import config
+from .presets import env_kwargs as presets_env_kwargs
 
 __all__ = ["train", "learner", "ALGOS"]
 
@@ -55,9 +56,9 @@ def train(env_id: str, algo: str, seed: int, out, iterations=None, env_kwargs=No
     out : str or os.PathLike
         Policy file to write (.npz, atomically).
     iterations : int, optional
-        Training iterations (default: the algorithm's).
+        Training iterations (default: the tuned settings, :func:`quad2d.learn.presets.config`).
     env_kwargs : dict, optional
-        Environment options.
+        Environment options (default: the tuned ones, :func:`quad2d.learn.presets.env_kwargs`).
     progress : file-like, optional
         Where to draw the progress bar.
 
@@ -84,6 +85,8 @@ def train(env_id: str, algo: str, seed: int, out, iterations=None, env_kwargs=No
     folder = os.path.dirname(os.path.abspath(os.fspath(out)))
     if not os.path.isdir(folder):
         raise ValueError(f"the folder of --out ({folder!r}) does not exist")
+    if env_kwargs is None:
+        env_kwargs = presets_env_kwargs(env_id, algo)
     t0 = time.perf_counter()
     policy, history = learner(algo)(env_id, int(seed), config(env_id, algo, iterations), env_kwargs, progress)
     seconds = time.perf_counter() - t0
