@@ -162,7 +162,10 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
         Acts with the mean (clipped to [-1, 1]); carries ``log_std``.
     history : list of dict
         ``iteration``, ``env_steps``, ``seconds``, ``mean_return`` (of the
-        episodes that ended in the iteration; NaN if none did), ``clip_fraction``.
+        episodes that ended in the iteration; NaN if none did), ``clip_fraction``,
+        ``approx_kl`` (both averaged over the iteration's minibatch steps) and
+        ``max_ratio_dev``, the largest ``|pi_new / pi_old - 1|`` over the batch
+        after the update (clipping does not bound it).
     """
     cfg = config or PPOConfig()
     rng = np.random.default_rng(seed)
@@ -209,7 +212,7 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
         adv = (adv - adv.mean()) / (adv.std() + 1e-8)
         O, A, LP = O.reshape(T * N, -1), A.reshape(T * N, -1), LP.reshape(-1)
         # 3. update
-        fractions = []
+        fractions, kls = [], []
         for _ in range(cfg.epochs):
             order = rng.permutation(T * N)
             for start in range(0, T * N, cfg.minibatch):
@@ -217,14 +220,17 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
                 _, g_theta, g_std, info = surrogate(actor, theta, log_std, O[j], A[j], LP[j], adv[j], cfg.clip,
                                                     cfg.entropy_coef)
                 fractions.append(info["clip_fraction"])
+                kls.append(info["approx_kl"])
                 step = opt_pi.step(np.concatenate([theta, log_std]),
                                    _clip_norm(np.concatenate([g_theta, g_std]), cfg.max_grad))
                 theta, log_std = step[:-2], step[-2:]
                 _, g_phi = value_loss(critic, phi, O[j], ret[j])
                 phi = opt_v.step(phi, _clip_norm(g_phi, cfg.max_grad))
+        ratio = np.exp(log_prob(A, actor.forward(theta, O), log_std) - LP)  # updated over sampling policy
         mean_return = float(np.mean(finished)) if finished else float("nan")
         record = {"iteration": it + 1, "env_steps": steps, "seconds": clock.seconds,
-                  "mean_return": mean_return, "clip_fraction": float(np.mean(fractions))}
+                  "mean_return": mean_return, "clip_fraction": float(np.mean(fractions)),
+                  "approx_kl": float(np.mean(kls)), "max_ratio_dev": float(np.max(np.abs(ratio - 1.0)))}
         history.append(record)
         bar.update(it + 1, f"return {mean_return:7.1f}")
         policy = Policy(actor, theta, log_std, env_id, env_kwargs, "ppo")
