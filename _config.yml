@@ -23,6 +23,11 @@ execute:
   execute_notebooks: cache
   # One cache for both editions (make book, make book-student), relative to the repository root.
   cache: _build/.jupyter_cache
+  # Time limit of one cell, s. Budgets are iterations and env steps, never seconds: a cell that trains
+  # takes as long as the machine needs. 600 s fits every cell of chapters 0-13 several times over on a
+  # slow machine; the racer's training in chapter 14 (several PPO runs in one cell) has its own limit in
+  # that notebook's metadata (execution.timeout, 3600 s). A stalled cell still fails the build within
+  # its limit (tests/test_build_budget.py holds both).
   timeout: 600
   allow_errors: false
   # Anything a cell writes to stderr (a Python warning, say) becomes a Sphinx warning,

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import gc
 import math
-import time
 
 import numpy as np
 import pytest
@@ -89,13 +88,25 @@ def test_force_pulse_and_gust_refuse_a_nan_start():
 
 
 @pytest.mark.parametrize("method", ["rk45", "dop853"])
-def test_adaptive_methods_stop_a_fast_spin_with_a_clear_error(method):
-    start = time.perf_counter()
+def test_adaptive_methods_stop_a_fast_spin_with_a_clear_error(method, monkeypatch):
+    # Bounded work, counted in solver steps (not seconds): the error comes within the step budget.
+    from quad2d import adaptive
+
+    spent = []
+    original = adaptive.Work.spend
+
+    def counting(self, steps_here, t, h):
+        spent.append(self.limit)
+        original(self, steps_here, t, h)
+
+    monkeypatch.setattr(adaptive.Work, "spend", counting)
+    budget = max(adaptive.MIN_STEPS, adaptive.STEPS_PER_INTERVAL * (len(T11) - 1))
     for u in (HOVER, lambda t, x: HOVER):  # one solve, and interval by interval
+        spent.clear()
         with pytest.raises(ValueError, match="changes too fast for rtol") as info:
             simulate([0, 0, 0, 0, 0, 1e6], u, T11, method=method)
         assert "fixed-step method" in str(info.value)
-    assert time.perf_counter() - start < 30.0
+        assert 0 < len(spent) <= budget, (len(spent), budget)
 
 
 def test_adaptive_batch_shares_one_step_size_within_the_tolerances():

@@ -41,6 +41,19 @@ def _shown(value: str, spec: str) -> str:
     return format(number, spec) if spec else value.strip("'\"")
 
 
+def _cell_timeout(stem: str) -> int:
+    """The build's time limit of one cell of a chapter, s: the chapter's own (notebook metadata
+    ``execution.timeout``, set where training takes long on a slow machine) or the book's (_config.yml)."""
+    import yaml
+
+    default = int(yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf-8"))["execute"]["timeout"])
+    source = ROOT / "book" / f"{stem}.ipynb"
+    if not source.exists():
+        return default
+    meta = json.loads(source.read_text(encoding="utf-8")).get("metadata", {})
+    return int(meta.get("execution", {}).get("timeout", default))
+
+
 def _markdown(nb) -> list[str]:
     return ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown"]
 
@@ -90,7 +103,7 @@ def test_reader_notebooks_run_top_to_bottom_in_a_fresh_kernel():
             if cell.cell_type == "code":
                 cell.outputs, cell.execution_count = [], None
         start = time.perf_counter()
-        NotebookClient(nb, timeout=900, kernel_name="python3",
+        NotebookClient(nb, timeout=_cell_timeout(path.stem), kernel_name="python3",
                        resources={"metadata": {"path": str(ROOT / "book")}}).execute()
         timings[path.stem] = round(time.perf_counter() - start, 1)
     print(f"reader notebooks executed in {sum(timings.values()):.0f} s: {timings}")
