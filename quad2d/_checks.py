@@ -202,3 +202,54 @@ def finite_result(value, name: str, given, what: str) -> float:
     if not math.isfinite(value):
         raise ValueError(f"{name} = {show(given)} is too large or too small: {what} overflows a float")
     return value
+
+
+#: Largest seed the seeded functions take (NumPy's generators take any non-negative int; this bounds the text).
+MAX_SEED = 2**63 - 1
+
+
+def check_seed(value, name: str = "seed", purpose: str = "", high: int = MAX_SEED) -> int:
+    """Return a seed as an int, or raise unless it is a whole number in ``[0, high]``.
+
+    Python and NumPy integers are accepted, bools and floats are not (a seed
+    of 1.7 is not silently 1).  ``purpose`` says what the seed is for, e.g.
+    "the first start of the evaluation"; it goes into the message.
+    """
+    what = f" ({purpose})" if purpose else ""
+    return whole_number(value, name, low=0, high=high, what=what)
+
+
+def check_choice(value, name: str, options) -> str:
+    """Return ``value`` if it is one of the strings ``options``, else raise naming them."""
+    options = list(options)
+    if not isinstance(value, str) or value not in options:
+        raise ValueError(f"{name} must be one of {options}, got {show(value)}")
+    return value
+
+
+def check_fraction(value, name: str, what: str = "") -> float:
+    """Return ``value`` as a float, or raise unless it is a finite real number in [0, 1]."""
+    number = real_number(value, name, low=0.0, what=f"a number in [0, 1]{what}")
+    if number > 1.0:
+        raise ValueError(f"{name} must be a number in [0, 1]{what}, got {show(value)}")
+    return number
+
+
+def format_bytes(n: float) -> str:
+    """``n`` bytes as text with a binary unit, e.g. ``format_bytes(3 * 2**30)`` is ``'3.0 GiB'``."""
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if abs(n) < 1024 or unit == "PiB":
+            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} PiB"  # pragma: no cover - the loop returns
+
+
+def check_memory(nbytes: float, what: str, limit: float) -> None:
+    """Raise unless ``nbytes`` (an estimate of what ``what`` would allocate, bytes) is at most ``limit``.
+
+    Called before allocating, so that a request for more than the machine
+    should give fails at once with the memory it names, not after swapping.
+    """
+    if not nbytes <= limit:
+        raise ValueError(f"{what} would need about {format_bytes(nbytes)} of memory, more than the limit of "
+                         f"{format_bytes(limit)}: ask for less")

@@ -4,36 +4,28 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import pkgutil
 
 import pytest
 from numpydoc.docscrape import ClassDoc
 from numpydoc.validate import validate
 
-MODULES = [
-    "quad2d",
-    "quad2d.params",
-    "quad2d.dynamics",
-    "quad2d.integrators",
-    "quad2d.simulate",
-    "quad2d.adaptive",
-    "quad2d.contact",
-    "quad2d.disturbances",
-    "quad2d.analytic",
-    "quad2d.convergence",
-    "quad2d.montecarlo",
-    "quad2d.symbolic",
-    "quad2d.plotting",
-    "quad2d.prose",
-    "quad2d.diagram",
-    "quad2d.notation",
-    "quad2d.control",
-    "quad2d.sensors",
-    "quad2d.kalman",
-    "quad2d.frequency",
-    "quad2d.actuators",
-    "quad2d.widgets",
-    "quad2d.race",
-]
+def _modules() -> list:
+    """Every public module of quad2d, found by walking the package (so that no new module escapes the test).
+
+    Private modules (a name part starting with ``_``, ``__main__`` included) are left out: what they
+    define is not public.
+    """
+    import quad2d
+
+    names = ["quad2d"]
+    for info in pkgutil.walk_packages(quad2d.__path__, prefix="quad2d."):
+        if not any(part.startswith("_") for part in info.name.split(".")):
+            names.append(info.name)
+    return sorted(names)
+
+
+MODULES = _modules()
 
 
 def _public():

@@ -265,27 +265,6 @@ def test_cli_refuses_bad_input_and_writes_nothing(tmp_path, args, message):
     assert set(os.listdir(tmp_path)) == before
 
 
-def _public_learn_objects():
-    import importlib
-    import inspect
-
-    for mod in ["quad2d.learn", "quad2d.learn.es", "quad2d.learn.ppo", "quad2d.learn.reinforce", "quad2d.learn.bptt",
-                "quad2d.learn.gaussian", "quad2d.learn.differentiable", "quad2d.learn.evaluate",
-                "quad2d.learn.train", "quad2d.learn.progress", "quad2d.learn.mlp", "quad2d.learn.policy"]:
-        module = importlib.import_module(mod)
-        for name in module.__all__:
-            obj = getattr(module, name)
-            if inspect.isclass(obj) or inspect.isfunction(obj):
-                yield pytest.param(obj, id=f"{mod}.{name}")
-
-
-@pytest.mark.parametrize("obj", list(_public_learn_objects()))
-def test_docstrings_pass_the_packages_numpydoc_checks(obj):
-    from test_envs import numpydoc_problems
-
-    assert not numpydoc_problems(obj)
-
-
 def test_evaluate_names_the_envs_it_measures():
     with pytest.raises(ValueError, match="takes quad2d/Hover-v0 or quad2d/Race-v0, got 'quad2d/Swim-v0'"):
         evaluate(None, env_id="quad2d/Swim-v0", episodes=2)

@@ -1,8 +1,13 @@
-"""Learning to fly from scratch, in NumPy alone: policies, optimisers and three learners.
+"""Learning to fly from scratch, in NumPy alone: policies, optimisers and four learners.
 
 * :class:`MLP` (:mod:`quad2d.learn.mlp`), :class:`Policy` and :func:`load_policy`
-  (``.npz`` files), :class:`Adam`;
-* :func:`train_es`: evolution strategies (policy search);
+  (``.npz`` files, checked against :mod:`quad2d.learn.limits`), :class:`Adam`;
+* the learners, by name in :data:`quad2d.learn.learners.LEARNERS`:
+  :func:`train_es`, evolution strategies (policy search);
+  :func:`~quad2d.learn.reinforce.train_reinforce`, the likelihood-ratio policy gradient;
+  :func:`~quad2d.learn.ppo.train_ppo`, proximal policy optimisation;
+  :func:`~quad2d.learn.bptt.train_bptt`, backpropagation through the differentiable simulator;
+  :func:`~quad2d.learn.train.train` trains any of them and saves the policy;
 * :func:`evaluate`: success rate over many unseen starts; :func:`evaluate_race`:
   gates, crashes and lap times on ``quad2d/Race-v0``, nominal or perturbed.
 

@@ -15,7 +15,11 @@ mean return and final-error percentiles (:func:`~quad2d.learn.evaluate.evaluate`
 for a racer the gate pass, crash and finish rates and the lap-time
 distribution of one lap per episode, nominal or perturbed
 (:func:`~quad2d.learn.evaluate.evaluate_race`).  Bad input stops with
-``error: ...`` on stderr and exit status 2, having written nothing.
+``error: ...`` on stderr and exit status 2, having written nothing: ``--out``
+is checked before training (a file is created and removed beside it), a
+training that diverges to non-finite parameters stops with an error and
+saves nothing, and a policy file is checked against the limits of
+:mod:`quad2d.learn.limits` before its data are loaded.
 """
 
 from __future__ import annotations
@@ -24,8 +28,9 @@ import argparse
 import json
 import sys
 
-from .policy import load_policy
-from .train import ALGOS, train
+from .learners import ALGOS
+from .policy import check_output_path, load_policy
+from .train import TRAIN_SEED_PURPOSE, train
 
 RACE = "quad2d/Race-v0"
 
@@ -39,7 +44,7 @@ def _parser() -> argparse.ArgumentParser:
     t = sub.add_parser("train", help="train a policy and save it as .npz")
     t.add_argument("env", help="environment id, e.g. quad2d/Hover-v0")
     t.add_argument("--algo", required=True, choices=sorted(ALGOS), help="learning algorithm")
-    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--seed", type=int, default=0, help=f"a whole number >= 0 ({TRAIN_SEED_PURPOSE})")
     t.add_argument("--out", required=True, help="where to write the policy (.npz)")
     t.add_argument("--iterations", type=int, default=None,
                    help="training iterations (default: the tuned settings, quad2d.learn.presets)")
@@ -54,7 +59,8 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("policy", help="a policy file written by train")
     e.add_argument("--env", default=None, help="environment id (default: the policy's)")
     e.add_argument("--episodes", type=int, default=None, help=f"default: 1000 (hover), 100 ({RACE})")
-    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("--seed", type=int, default=0,
+                   help="first start seed, >= 0, with seed + episodes <= 10**6 (the training starts lie above)")
     e.add_argument("--perturbation", default="none", choices=list(PERTURBATIONS),
                    help=f"mass error or gusts in the laps ({RACE} only)")
     return parser
@@ -84,6 +90,7 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "train":
+            check_output_path(args.out, "--out")
             summary = train(args.env, args.algo, args.seed, args.out, iterations=args.iterations,
                             env_kwargs=_train_env_kwargs(args), progress=sys.stderr)
             print(json.dumps(summary))

@@ -26,6 +26,8 @@ import numpy as np
 
 from ._threads import one_blas_thread
 from ..dynamics import _field
+from .._checks import whole_number
+from ._validate import check_fields, check_training_memory, episode_steps, learner_args
 from .adam import Adam
 from .differentiable import rk4_vjp
 from .evaluate import TRAIN_SEED_BASE, make_vec
@@ -33,7 +35,7 @@ from .mlp import MLP
 from .policy import Policy
 from .progress import Progress, TrainingClock
 
-__all__ = ["BPTTConfig", "train_bptt", "episode_loss_and_gradient", "SMOOTHING"]
+__all__ = ["BPTTConfig", "train_bptt", "episode_loss_and_gradient", "SMOOTHING", "DIFFERENTIABLE_ENVS"]
 
 #: Smoothing of the norms in the reward (m, m/s, rad/s): |e| -> sqrt(e^2 + s^2).
 SMOOTHING = 0.01
@@ -42,6 +44,10 @@ SMOOTHING = 0.01
 @dataclass
 class BPTTConfig:
     """Hyperparameters of :func:`train_bptt`.
+
+    Every field is checked when the config is made (and again by
+    :func:`train_bptt`): counts are whole numbers >= 1 (``horizon`` also
+    None), ``lr`` and ``clip`` finite and positive.
 
     Attributes
     ----------
@@ -65,6 +71,10 @@ class BPTTConfig:
     lr: float = 0.01
     hidden: tuple = (32,)
     clip: float = 1.0
+
+    def __post_init__(self):
+        check_fields(self, {"iterations": "count", "batch": "count", "horizon": "count_or_none", "lr": "positive",
+                            "hidden": "hidden", "clip": "positive"})
 
 
 def _reward_and_gradient(task, x):
@@ -116,6 +126,7 @@ def episode_loss_and_gradient(net, theta, envs, x0, horizon: int) -> tuple:
     loss : float
     grad : ndarray, shape (n_params,)
     """
+    horizon = whole_number(horizon, "horizon")
     batch, task = envs.batch, envs.task
     if batch.action_mode != "rotors":
         raise ValueError("BPTT learns rotor actions: use action_mode='rotors'")
@@ -156,6 +167,21 @@ def episode_loss_and_gradient(net, theta, envs, x0, horizon: int) -> tuple:
     return loss, grad
 
 
+#: The environment BPTT differentiates: its reward and observation are written out here.
+DIFFERENTIABLE_ENVS = ("quad2d/Hover-v0",)
+
+
+def _check_differentiable(env_id: str, env_kwargs: dict) -> None:
+    """Refuse, before building anything, an env or options that BPTT cannot differentiate."""
+    if env_id not in DIFFERENTIABLE_ENVS:
+        raise ValueError(f"BPTT differentiates the reward and observation of {list(DIFFERENTIABLE_ENVS)} only, "
+                         f"got {env_id!r}: train {env_id} with es, ppo or reinforce")
+    if env_kwargs.get("action_mode", "rotors") != "rotors":
+        raise ValueError("BPTT learns rotor actions: use action_mode='rotors'")
+    if env_kwargs.get("gusts") not in (None, False):
+        raise ValueError("BPTT differentiates the model without external forces: it takes no gusts")
+
+
 @one_blas_thread
 def train_bptt(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: BPTTConfig | None = None, env_kwargs=None,
                progress=None, callback=None) -> tuple:
@@ -169,7 +195,7 @@ def train_bptt(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: BPTTConfi
         Seeds the initial parameters and the start states.
     config : BPTTConfig, optional
     env_kwargs : dict, optional
-        Environment options (``action_mode`` must be ``"rotors"``).
+        Environment options (``action_mode`` must be ``"rotors"``, no gusts).
     progress : file-like, optional
         Where to draw a progress bar.
     callback : callable, optional
@@ -181,8 +207,18 @@ def train_bptt(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: BPTTConfi
     policy : Policy
     history : list of dict
         Per iteration: ``iteration``, ``env_steps``, ``seconds``, ``mean_return``.
+
+    Raises
+    ------
+    ValueError
+        On a bad seed or config, an env other than :data:`DIFFERENTIABLE_ENVS`
+        (checked before anything is built), rate actions or gusts.
     """
-    cfg = config or BPTTConfig()
+    cfg, seed, env_kwargs = learner_args(env_id, seed, config, BPTTConfig, env_kwargs)
+    _check_differentiable(env_id, env_kwargs)
+    H = cfg.horizon or episode_steps(env_kwargs)
+    check_training_memory(f"BPTT on {cfg.batch} starts over {H} steps", cfg.batch,
+                          H * (24 + 2 * sum(cfg.hidden)), cfg.hidden, cfg.batch)
     rng = np.random.default_rng(seed)
     envs = make_vec(env_id, cfg.batch, env_kwargs)
     horizon = cfg.horizon or envs.max_steps

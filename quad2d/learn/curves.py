@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+from .._checks import check_seed, whole_number
 from .evaluate import evaluate, evaluate_race
 
 __all__ = ["SuccessCurve", "LapCurve", "CURVE_SEED"]
@@ -25,7 +26,8 @@ class _Curve:
     """What both curves share: evaluate every ``every`` iterations and keep the points."""
 
     def __init__(self, episodes: int, every: int, seed: int, env_kwargs):
-        self.episodes, self.every, self.seed, self.env_kwargs = episodes, every, seed, env_kwargs
+        self.episodes, self.every = whole_number(episodes, "episodes"), whole_number(every, "every")
+        self.seed, self.env_kwargs = check_seed(seed, purpose="the first start of the curve's evaluations"), env_kwargs
         self.points: list[dict] = []
 
     def _measure(self, policy) -> dict:

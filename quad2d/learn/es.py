@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._threads import one_blas_thread
+from ._validate import check_fields, check_training_memory, learner_args, mlp_params
 from .adam import Adam
 from .evaluate import TRAIN_SEED_BASE, make_vec
 from .mlp import MLP
@@ -32,6 +33,11 @@ __all__ = ["ESConfig", "train_es", "centred_ranks"]
 @dataclass
 class ESConfig:
     """Hyperparameters of :func:`train_es`.
+
+    Every field is checked when the config is made (and again by
+    :func:`train_es`): counts are whole numbers >= 1, ``sigma`` and ``lr``
+    finite and positive, ``weight_decay`` finite and >= 0; otherwise a
+    ValueError names the field.
 
     Attributes
     ----------
@@ -62,6 +68,10 @@ class ESConfig:
     hidden: tuple = (32,)
     weight_decay: float = 0.005
     anneal: bool = True
+
+    def __post_init__(self):
+        check_fields(self, {"iterations": "count", "pairs": "count", "starts": "count", "sigma": "positive",
+                            "lr": "positive", "hidden": "hidden", "weight_decay": "nonneg", "anneal": "bool"})
 
 
 def centred_ranks(x) -> np.ndarray:
@@ -144,7 +154,10 @@ def train_es(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: ESConfig | 
         Per iteration: ``iteration``, ``env_steps`` (cumulative), ``seconds``
         (wall-clock, cumulative), ``mean_return`` (population average, per episode).
     """
-    cfg = config or ESConfig()
+    cfg, seed, env_kwargs = learner_args(env_id, seed, config, ESConfig, env_kwargs)
+    n = 2 * cfg.pairs * cfg.starts
+    check_training_memory(f"ES with {n} sub-environments ({2 * cfg.pairs} members x {cfg.starts} starts)", n, 32,
+                          cfg.hidden, n, 5 * cfg.pairs * mlp_params(cfg.hidden))
     rng = np.random.default_rng(seed)
     envs = make_vec(env_id, 2 * cfg.pairs * cfg.starts, env_kwargs)
     net = MLP((envs.single_observation_space.shape[0], *cfg.hidden, 2), squash=True)

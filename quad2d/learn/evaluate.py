@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import check_choice, check_memory, check_seed, whole_number
 from ._threads import one_blas_thread
+from .limits import MAX_MEMORY, env_bytes, network_bytes
 
 __all__ = ["evaluate", "evaluate_race", "rollout", "ControllerPolicy", "TRAIN_SEED_BASE", "PERTURBATIONS",
-           "MASS_ERROR", "make_vec"]
+           "MASS_ERROR", "make_vec", "check_evaluation", "EVAL_SEED_PURPOSE"]
 
 #: Training draws its start seeds at or above this; evaluation seeds lie below it.
 TRAIN_SEED_BASE = 10**6
@@ -42,10 +44,24 @@ def make_vec(env_id: str, num_envs: int, env_kwargs=None):
     Returns
     -------
     quad2d.envs.QuadVectorEnv
+
+    Raises
+    ------
+    ValueError
+        On a bad count, options other than a dict, options the env refuses,
+        or more sub-environments than :data:`quad2d.learn.limits.MAX_MEMORY`
+        holds (checked before any is built).
     """
     from .. import envs
 
-    return envs.make_vec(env_id, num_envs, **dict(env_kwargs or {})).unwrapped
+    num_envs = whole_number(num_envs, "num_envs")
+    check_memory(env_bytes(num_envs), f"{num_envs} sub-environments", MAX_MEMORY)
+    if env_kwargs is not None and not isinstance(env_kwargs, dict):
+        raise ValueError(f"env_kwargs must be a dict of environment options, got {type(env_kwargs).__name__}")
+    try:
+        return envs.make_vec(env_id, num_envs, **dict(env_kwargs or {})).unwrapped
+    except TypeError as err:  # an option the env's constructor does not take
+        raise ValueError(f"{env_id} does not take these options {sorted(env_kwargs or {})}: {err}") from None
 
 
 class ControllerPolicy:
@@ -82,6 +98,40 @@ class ControllerPolicy:
         return np.clip(2.0 * F / np.asarray(batch.params.F_max)[..., None] - 1.0, -1.0, 1.0)
 
 
+#: What an evaluation seed is for, in messages.
+EVAL_SEED_PURPOSE = (f"the first start of the evaluation; seed + episodes <= {TRAIN_SEED_BASE} keeps "
+                     "the training starts out")
+
+
+def check_evaluation(episodes, seed, what: str, per_episode_bytes: int) -> tuple:
+    """Check an evaluation's episode count and first seed; return them as ints.
+
+    Both evaluations take the same seeds: ``0 <= seed`` and ``seed +
+    episodes <= TRAIN_SEED_BASE`` (the training starts lie above); the
+    memory of ``episodes`` episodes of ``per_episode_bytes`` each is
+    checked against :data:`quad2d.learn.limits.MAX_MEMORY` first.
+
+    Parameters
+    ----------
+    episodes : int
+        Episodes (whole number >= 1).
+    seed : int
+        First seed.
+    what : str
+        The evaluation, for the message (e.g. ``"evaluating 1000 hover episodes"``).
+    per_episode_bytes : int
+        Estimated memory of one episode, bytes.
+
+    Returns
+    -------
+    episodes, seed : int
+    """
+    episodes = whole_number(episodes, "episodes")
+    check_memory(episodes * per_episode_bytes, what.format(episodes=episodes), MAX_MEMORY)
+    seed = check_seed(seed, purpose=EVAL_SEED_PURPOSE, high=TRAIN_SEED_BASE - episodes)
+    return episodes, seed
+
+
 def _check_fits(policy, envs) -> None:
     """A clear error for a network whose input is not the env's observation."""
     sizes = getattr(getattr(policy, "net", None), "sizes", None)
@@ -89,6 +139,21 @@ def _check_fits(policy, envs) -> None:
     if sizes is not None and sizes[0] != n_obs:
         raise ValueError(f"the policy takes {sizes[0]} observations, but {envs.spec.id if envs.spec else 'the env'} "
                          f"gives {n_obs}: it was trained for {getattr(policy, 'env_id', 'another env')}")
+    n_act = envs.single_action_space.shape[0]
+    if sizes is not None and sizes[-1] != n_act:
+        raise ValueError(f"the policy gives {sizes[-1]} actions, but the env takes {n_act}")
+
+
+def _episode_bytes(policy, steps: int, record: bool) -> int:
+    """Estimated memory of one episode of an evaluation (bytes): the env, the network, a recording."""
+    sizes = getattr(getattr(policy, "net", None), "sizes", (13, 64, 64, 2))
+    recorded = 3 * 8 * 8 * (steps + 1) if record else 0  # states and inputs, and the copies made of them
+    return env_bytes(1) + network_bytes(sizes, 1) + recorded
+
+
+def _max_steps(env_id: str, env_kwargs) -> int:
+    steps = dict(env_kwargs or {}).get("max_steps", 500 if env_id == "quad2d/Race-v0" else 250)
+    return steps if isinstance(steps, int) and steps > 0 else 500
 
 
 def rollout(policy, envs, seed, record: bool = False):
@@ -110,8 +175,9 @@ def rollout(policy, envs, seed, record: bool = False):
     dict
         ``return`` (N,), the task's info at the end of each episode (Hover:
         ``position_error`` and ``speed``, m and m/s; Race: ``gates_passed``,
-        ``laps``), ``crashed`` (N,) bool (terminated: for Race, a crash or the laps done), ``steps``
-        (N,), and ``states``/``inputs`` with ``record``.
+        ``laps``), ``terminated`` (N,) bool (the episode ended by the task,
+        not by the time limit: for Hover a crash, for Race a crash or the laps
+        done), ``steps`` (N,), and ``states``/``inputs`` with ``record``.
     """
     if isinstance(policy, ControllerPolicy):
         policy.env = envs
@@ -120,7 +186,7 @@ def rollout(policy, envs, seed, record: bool = False):
     alive = np.ones(n, dtype=bool)
     ret = np.zeros(n)
     final: dict = {}  # the task's info at each episode's end
-    crashed = np.zeros(n, dtype=bool)
+    terminated = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
     states, inputs = [envs.state], []
     while alive.any():
@@ -132,13 +198,13 @@ def rollout(policy, envs, seed, record: bool = False):
             for k, v in infos["final_info"].items():
                 if not k.startswith("_"):
                     final[k] = np.where(done, v, final.get(k, np.zeros(n)))
-        crashed |= done & term
+        terminated |= done & term
         if record:  # the state where an episode ended, not the next start
             x_now = np.where(done[:, None], envs.final_states, envs.state)
             states.append(np.where(alive[:, None], x_now, states[-1]))
             inputs.append(np.where(alive[:, None], envs.batch.u, 0.0))
         alive &= ~done
-    out = {**final, "return": ret, "crashed": crashed, "steps": steps}
+    out = {**final, "return": ret, "terminated": terminated, "steps": steps}
     if record:
         out["states"], out["inputs"] = np.stack(states), np.stack(inputs)
     return out
@@ -162,7 +228,8 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
     episodes : int
         Number of episodes (one per sub-environment), seeds ``seed ... seed + episodes - 1``.
     seed : int
-        First seed; with ``seed + episodes <= TRAIN_SEED_BASE`` the starts are unseen in training.
+        First seed; ``0 <= seed`` and ``seed + episodes <= TRAIN_SEED_BASE`` (the starts are unseen in
+        training), as for :func:`evaluate_race`.
     env_kwargs : dict, optional
         Environment options.
 
@@ -175,21 +242,22 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
     """
     from ..envs.hover import success
 
-    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
-        raise ValueError(f"episodes must be a whole number >= 1, got {episodes!r}")
     if env_id == "quad2d/Race-v0":
         return evaluate_race(policy, episodes, seed, env_kwargs)
     if env_id != "quad2d/Hover-v0":
         raise ValueError(f"evaluate measures hover success or race laps: it takes quad2d/Hover-v0 or quad2d/Race-v0, "
                          f"got {env_id!r}")
-    envs = make_vec(env_id, int(episodes), env_kwargs)
+    episodes, seed = check_evaluation(episodes, seed, "evaluating {episodes} hover episodes",
+                                      _episode_bytes(policy, _max_steps(env_id, env_kwargs), record=False))
+    envs = make_vec(env_id, episodes, env_kwargs)
     _check_fits(policy, envs)
-    res = rollout(policy, envs, int(seed))
-    ok = success(res["position_error"], res["speed"], res["crashed"])
+    res = rollout(policy, envs, seed)
+    crashed = res["terminated"]  # a hover episode ends early only by a crash
+    ok = success(res["position_error"], res["speed"], crashed)
     p50, p90, p99 = np.percentile(res["position_error"], [50, 90, 99])
     return {
         "env": env_id, "episodes": int(episodes), "seed": int(seed),
-        "success_rate": float(ok.mean()), "crash_rate": float(res["crashed"].mean()),
+        "success_rate": float(ok.mean()), "crash_rate": float(crashed.mean()),
         "mean_return": float(res["return"].mean()),
         "final_error_p50": float(p50), "final_error_p90": float(p90), "final_error_p99": float(p99),
     }
@@ -277,18 +345,16 @@ def evaluate_race(policy, episodes: int = 100, seed: int = 0, env_kwargs=None, p
     """
     from ..race import follow
 
-    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
-        raise ValueError(f"episodes must be a whole number >= 1, got {episodes!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= TRAIN_SEED_BASE - episodes:
-        raise ValueError(f"seed must be a whole number with 0 <= seed and seed + episodes <= {TRAIN_SEED_BASE} "
-                         f"(the training starts lie above), got {seed!r}")
-    perturbation = "none" if perturbation is None else perturbation
-    if perturbation not in PERTURBATIONS:
-        raise ValueError(f"perturbation must be None or one of {list(PERTURBATIONS)}, got {perturbation!r}")
+    perturbation = check_choice("none" if perturbation is None else perturbation, "perturbation",
+                                PERTURBATIONS)
     if env_kwargs is None:
         env_kwargs = getattr(policy, "env_kwargs", None)
-    n = int(episodes)
-    envs = make_vec("quad2d/Race-v0", n, _race_env_kwargs(env_kwargs, perturbation))
+    if env_kwargs is not None and not isinstance(env_kwargs, dict):
+        raise ValueError(f"env_kwargs must be a dict of environment options, got {type(env_kwargs).__name__}")
+    kw = _race_env_kwargs(env_kwargs, perturbation)
+    n, seed = check_evaluation(episodes, seed, "evaluating {episodes} recorded race episodes",
+                               _episode_bytes(policy, _max_steps("quad2d/Race-v0", kw), record=True))
+    envs = make_vec("quad2d/Race-v0", n, kw)
     _check_fits(policy, envs)
     batch = envs.batch
     if perturbation in ("mass", "both"):
@@ -297,7 +363,7 @@ def evaluate_race(policy, episodes: int = 100, seed: int = 0, env_kwargs=None, p
         factor = 1.0 + np.linspace(-MASS_ERROR, MASS_ERROR, n)
         batch.set_params(np.arange(n), np.stack([p.m * factor, *np.broadcast_to([[p.I], [p.F_max], [p.drag]],
                                                                                 (3, n))], axis=-1))
-    res = rollout(policy, envs, int(seed), record=True)
+    res = rollout(policy, envs, seed, record=True)
     track = envs.task.track
     t = batch.control_period * np.arange(res["states"].shape[0])
     log = follow(track, t, res["states"], batch.nominal.l)

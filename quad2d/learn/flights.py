@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import check_seed
 from ..simulate import Trajectory
 from .evaluate import ControllerPolicy, make_vec
 
@@ -38,13 +39,14 @@ def fly(policy, env_id: str = "quad2d/Race-v0", seed: int = 0, state=None, env_k
         episode ended by termination without completing its task's goal
         (a race's laps), else None.
     """
+    seed = check_seed(seed, purpose="the episode's start, vehicle and gust")
     if env_kwargs is None:
         env_kwargs = getattr(policy, "env_kwargs", None)
     envs = make_vec(env_id, 1, env_kwargs)
     if isinstance(policy, ControllerPolicy):
         policy.env = envs
     options = None if state is None else {"state": np.asarray(state, dtype=float)[None]}
-    obs, _ = envs.reset(seed=int(seed), options=options)
+    obs, _ = envs.reset(seed=seed, options=options)
     params = envs.batch.params
     xs, us = [envs.state[0]], []
     crashed = False

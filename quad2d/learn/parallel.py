@@ -14,6 +14,9 @@ import multiprocessing
 import os
 from dataclasses import dataclass, field
 
+from .._checks import check_seed, whole_number
+from .learners import get
+
 __all__ = ["Run", "train_run", "train_many"]
 
 
@@ -92,9 +95,10 @@ def train_many(runs, processes: int | None = None) -> list:
         raise ValueError("runs must be a non-empty sequence of quad2d.learn.parallel.Run")
     if processes is None:
         processes = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    if isinstance(processes, bool) or not isinstance(processes, int) or processes < 1:
-        raise ValueError(f"processes must be a whole number >= 1, got {processes!r}")
-    processes = min(processes, len(runs))
+    processes = min(whole_number(processes, "processes"), len(runs))
+    for r in runs:  # a bad run is refused here, before any process starts
+        get(r.algo)
+        check_seed(r.seed, "Run.seed", purpose="it seeds the training")
     if processes == 1:
         return [train_run(r) for r in runs]
     # "spawn": fresh interpreters that import quad2d, safe from a notebook kernel's threads.

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._threads import one_blas_thread
+from ._validate import check_fields, check_training_memory, learner_args
 from .adam import Adam
 from .evaluate import TRAIN_SEED_BASE, make_vec
 from .gaussian import log_prob, surrogate
@@ -34,6 +35,11 @@ __all__ = ["PPOConfig", "train_ppo", "gae", "value_loss"]
 @dataclass
 class PPOConfig:
     """Hyperparameters of :func:`train_ppo`.
+
+    Every field is checked when the config is made (and again by
+    :func:`train_ppo`): counts are whole numbers >= 1, ``gamma`` and
+    ``lam`` in [0, 1], step sizes, ``clip`` and ``max_grad`` finite and
+    positive, ``entropy_coef`` finite and >= 0, ``init_log_std`` finite.
 
     Attributes
     ----------
@@ -82,6 +88,12 @@ class PPOConfig:
     max_grad: float = 1.0
     anneal: bool = False
 
+    def __post_init__(self):
+        check_fields(self, {"iterations": "count", "envs": "count", "steps": "count", "epochs": "count",
+                            "minibatch": "count", "gamma": "fraction", "lam": "fraction", "clip": "positive",
+                            "lr": "positive", "lr_value": "positive", "hidden": "hidden", "init_log_std": "real",
+                            "entropy_coef": "nonneg", "max_grad": "positive", "anneal": "bool"})
+
 
 def gae(rewards, values, next_values, dones, gamma: float, lam: float) -> np.ndarray:
     """Generalised advantage estimates (T, N) from a rollout.
@@ -112,14 +124,15 @@ def gae(rewards, values, next_values, dones, gamma: float, lam: float) -> np.nda
     return adv
 
 
-def value_loss(net, phi, obs, targets) -> tuple:
-    """``0.5 mean((V(obs) - targets)^2)`` and its gradient in the critic's parameters phi.
+def value_loss(net, theta_v, obs, targets) -> tuple:
+    """``0.5 mean((V(obs) - targets)^2)`` and its gradient in the critic's parameters theta_v.
 
     Parameters
     ----------
     net : MLP
         The critic (one output).
-    phi : ndarray
+    theta_v : ndarray, shape (net.n_params,)
+        The critic's parameters (``phi`` is the body angle, book-wide).
     obs : ndarray, shape (M, n_in)
     targets : ndarray, shape (M,)
 
@@ -128,9 +141,9 @@ def value_loss(net, phi, obs, targets) -> tuple:
     loss : float
     grad : ndarray
     """
-    v, cache = net.forward(phi, obs, cache=True)
+    v, cache = net.forward(theta_v, obs, cache=True)
     err = v[:, 0] - targets
-    return float(0.5 * np.mean(err**2)), net.backward(phi, cache, (err / err.size)[:, None])
+    return float(0.5 * np.mean(err**2)), net.backward(theta_v, cache, (err / err.size)[:, None])
 
 
 def _clip_norm(g, limit):
@@ -167,7 +180,9 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
         ``max_ratio_dev``, the largest ``|pi_new / pi_old - 1|`` over the batch
         after the update (clipping does not bound it).
     """
-    cfg = config or PPOConfig()
+    cfg, seed, env_kwargs = learner_args(env_id, seed, config, PPOConfig, env_kwargs)
+    check_training_memory(f"PPO with {cfg.envs} sub-environments x {cfg.steps} steps", cfg.envs, 32 * cfg.steps,
+                          cfg.hidden, 2 * cfg.envs * cfg.steps)
     rng = np.random.default_rng(seed)
     envs = make_vec(env_id, cfg.envs, env_kwargs)
     n_obs = envs.single_observation_space.shape[0]

@@ -70,13 +70,8 @@ def config(env_id: str, algo: str, iterations: int | None = None):
     dataclass
         The learner's config (an ``ESConfig``, ``PPOConfig``, ...).
     """
-    from .bptt import BPTTConfig
-    from .es import ESConfig
-    from .ppo import PPOConfig
-    from .reinforce import ReinforceConfig
+    from .learners import get
 
-    defaults = {"es": ESConfig, "ppo": PPOConfig, "bptt": BPTTConfig, "reinforce": ReinforceConfig}
-    if algo not in defaults:
-        raise ValueError(f"unknown algorithm {algo!r}; choose one of {sorted(defaults)}")
-    cfg = _PRESETS.get((env_id, algo), defaults[algo])()
+    default = get(algo).config
+    cfg = _PRESETS.get((env_id, algo), default)()
     return cfg if iterations is None else replace(cfg, iterations=iterations)

@@ -4,7 +4,25 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["Progress", "TrainingClock"]
+__all__ = ["Progress", "TrainingClock", "check_finite_policy"]
+
+
+def check_finite_policy(policy, record: dict) -> None:
+    """Raise a ValueError if training has driven a parameter of ``policy`` to a non-finite value.
+
+    Parameters
+    ----------
+    policy : Policy
+        The policy as it stands after an iteration.
+    record : dict
+        The learner's record of that iteration (``iteration``, ...).
+    """
+    finite = getattr(policy, "is_finite", None)
+    if finite is not None and not finite():
+        algo = getattr(policy, "algo", "") or "the learner"
+        raise ValueError(f"training diverged: {algo}'s parameters are not finite after iteration "
+                         f"{record.get('iteration')} (a smaller step size or a smaller initial spread may help); "
+                         "the policy is not saved")
 
 
 class Progress:
@@ -82,7 +100,14 @@ class TrainingClock:
         Returns
         -------
         bool
+
+        Raises
+        ------
+        ValueError
+            If a parameter of ``policy`` is not finite: training diverged
+            (the run stops there, and nothing non-finite is ever saved).
         """
+        check_finite_policy(policy, record)
         if callback is None:
             return False
         paused = time.perf_counter()

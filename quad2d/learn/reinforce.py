@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._threads import one_blas_thread
+from ._validate import check_fields, check_training_memory, episode_steps, learner_args
 from .adam import Adam
 from .evaluate import TRAIN_SEED_BASE, make_vec
 from .gaussian import log_prob, surrogate
@@ -34,6 +35,10 @@ __all__ = ["ReinforceConfig", "train_reinforce", "rewards_to_go"]
 @dataclass
 class ReinforceConfig:
     """Hyperparameters of :func:`train_reinforce`.
+
+    Every field is checked when the config is made (and again by
+    :func:`train_reinforce`): counts are whole numbers >= 1, ``gamma`` in
+    [0, 1], ``lr`` finite and positive, ``init_log_std`` finite.
 
     Attributes
     ----------
@@ -57,6 +62,10 @@ class ReinforceConfig:
     lr: float = 3e-3
     hidden: tuple = (32,)
     init_log_std: float = -1.0
+
+    def __post_init__(self):
+        check_fields(self, {"iterations": "count", "envs": "count", "gamma": "fraction", "lr": "positive",
+                            "hidden": "hidden", "init_log_std": "real"})
 
 
 def rewards_to_go(rewards, alive, gamma: float) -> np.ndarray:
@@ -103,7 +112,10 @@ def train_reinforce(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: Rein
     history : list of dict
         ``iteration``, ``env_steps``, ``seconds``, ``mean_return``.
     """
-    cfg = config or ReinforceConfig()
+    cfg, seed, env_kwargs = learner_args(env_id, seed, config, ReinforceConfig, env_kwargs)
+    T_max = episode_steps(env_kwargs)
+    check_training_memory(f"REINFORCE with {cfg.envs} episodes of up to {T_max} steps", cfg.envs, 24 * T_max,
+                          cfg.hidden, cfg.envs * T_max)
     rng = np.random.default_rng(seed)
     envs = make_vec(env_id, cfg.envs, env_kwargs)
     n_obs = envs.single_observation_space.shape[0]

@@ -5,10 +5,16 @@ from __future__ import annotations
 import os
 import time
 
+from .._checks import check_seed, whole_number
+from .learners import ALGOS, get
+from .policy import check_output_path
 from .presets import config
 from .presets import env_kwargs as presets_env_kwargs
 
-__all__ = ["train", "learner", "ALGOS"]
+__all__ = ["train", "learner", "ALGOS", "TRAIN_SEED_PURPOSE"]
+
+#: What a training seed is for, in messages.
+TRAIN_SEED_PURPOSE = "it seeds the training: initial parameters, noise and start states"
 
 
 def learner(algo: str):
@@ -17,7 +23,7 @@ def learner(algo: str):
     Parameters
     ----------
     algo : str
-        One of :data:`ALGOS`.
+        One of :data:`ALGOS` (:data:`quad2d.learn.learners.LEARNERS`).
 
     Returns
     -------
@@ -25,25 +31,16 @@ def learner(algo: str):
         :func:`~quad2d.learn.es.train_es`, :func:`~quad2d.learn.ppo.train_ppo`,
         :func:`~quad2d.learn.bptt.train_bptt` or :func:`~quad2d.learn.reinforce.train_reinforce`.
     """
-    if algo == "es":
-        from .es import train_es as fn
-    elif algo == "ppo":
-        from .ppo import train_ppo as fn
-    elif algo == "bptt":
-        from .bptt import train_bptt as fn
-    elif algo == "reinforce":
-        from .reinforce import train_reinforce as fn
-    else:
-        raise ValueError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGOS)}")
-    return fn
-
-
-#: The learners' names.
-ALGOS = ("bptt", "es", "ppo", "reinforce")
+    return get(algo).train
 
 
 def train(env_id: str, algo: str, seed: int, out, iterations=None, env_kwargs=None, progress=None) -> dict:
     """Train with ``algo`` and save the policy to ``out``; return a JSON-ready summary.
+
+    Every argument is checked before training, ``out`` included (a file is
+    created and removed beside it), so that a run is never lost to a place
+    it cannot be written; a run whose parameters turn non-finite stops with
+    a ValueError at that iteration and writes nothing.
 
     Parameters
     ----------
@@ -52,7 +49,7 @@ def train(env_id: str, algo: str, seed: int, out, iterations=None, env_kwargs=No
     algo : str
         One of :data:`ALGOS`.
     seed : int
-        Seeds everything random in training.
+        Seeds everything random in training (a whole number >= 0).
     out : str or os.PathLike
         Policy file to write (.npz, atomically).
     iterations : int, optional
@@ -71,27 +68,28 @@ def train(env_id: str, algo: str, seed: int, out, iterations=None, env_kwargs=No
     Raises
     ------
     ValueError
-        On an unknown algorithm or environment, a bad iteration count, or an
-        output folder that does not exist (checked before training).
+        On an unknown algorithm or environment, a bad seed or iteration
+        count, an output that cannot be written (checked before training),
+        or a training that diverged.
     """
     from ..envs import ENV_IDS
 
-    if algo not in ALGOS:
-        raise ValueError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGOS)}")
+    fn = learner(algo)
     if env_id not in ENV_IDS:
         raise ValueError(f"unknown environment id {env_id!r}; the quad2d environments are {list(ENV_IDS)}")
-    if iterations is not None and (isinstance(iterations, bool) or not isinstance(iterations, int) or iterations < 1):
-        raise ValueError(f"iterations must be a whole number >= 1, got {iterations!r}")
-    folder = os.path.dirname(os.path.abspath(os.fspath(out)))
-    if not os.path.isdir(folder):
-        raise ValueError(f"the folder of --out ({folder!r}) does not exist")
+    seed = check_seed(seed, purpose=TRAIN_SEED_PURPOSE)
+    if iterations is not None:
+        iterations = whole_number(iterations, "iterations")
+    out = check_output_path(out, "out")
     if env_kwargs is None:
         env_kwargs = presets_env_kwargs(env_id, algo)
+    elif not isinstance(env_kwargs, dict):
+        raise ValueError(f"env_kwargs must be a dict of environment options, got {type(env_kwargs).__name__}")
     t0 = time.perf_counter()
-    policy, history = learner(algo)(env_id, int(seed), config(env_id, algo, iterations), env_kwargs, progress)
+    policy, history = fn(env_id, seed, config(env_id, algo, iterations), env_kwargs, progress)
     seconds = time.perf_counter() - t0
     policy.save(out)
     last = history[-1]
-    return {"algo": algo, "env": env_id, "seed": int(seed), "out": os.fspath(out), "iterations": len(history),
+    return {"algo": algo, "env": env_id, "seed": seed, "out": os.fspath(out), "iterations": len(history),
             "env_steps": int(last["env_steps"]), "seconds": round(seconds, 3),
             "final_mean_return": float(last["mean_return"])}
