@@ -18,10 +18,17 @@ sensitivity ``S``) is large there.  The classical distances from ``-1``:
 
 With several inputs (the loop cut at both rotor commands at once, as a delay
 in the whole actuator path acts) the loop gain is a 2x2 matrix ``L(s) = K
-(sI - A)^-1 B`` for a state feedback ``du = -K dx``; a delay ``tau`` on both
-inputs makes ``det(I + e^{-s tau} L(s)) = 0`` on the imaginary axis when an
-eigenvalue ``lambda`` of ``L(j w)`` has ``|lambda| = 1`` and ``arg lambda - w
-tau = -pi``: :func:`delay_margin`.
+(s I_n - A)^-1 B`` for a state feedback ``du = -K dx`` (``I_n`` the identity);
+a delay ``tau`` on both inputs makes ``det(I_2 + e^{-s tau} L(s)) = 0`` on the
+imaginary axis when an eigenvalue ``lambda`` of ``L(j w)`` has ``|lambda| = 1``
+and ``arg lambda - w tau = -pi``: :func:`delay_margin`.  Cut at one input
+channel only, with the others closed, the loop is a scalar
+(:func:`channel_loop`), and :func:`channel_margins` gives its phase margin and
+the interval of gains it tolerates.  For LQR with a diagonal input weight
+``R`` these are guaranteed (Safonov and Athans 1977): the return difference
+satisfies ``(I + L)^H R (I + L) >= R`` on the imaginary axis, so each channel
+has ``|1 + L_i(j w)| >= 1``: a phase margin of at least 60 degrees and a gain
+margin of ``[1/2, inf)``.
 
 Loop gains are callables ``L(s)`` on complex arrays (NumPy only);
 :func:`pd_cascade_loops` gives the two loops of :class:`quad2d.control.CascadedPD`
@@ -46,6 +53,10 @@ __all__ = [
     "feedback_gain",
     "input_loop",
     "delay_margin",
+    "channel_loop",
+    "gain_interval",
+    "ChannelMargins",
+    "channel_margins",
     "OMEGA",
 ]
 
@@ -194,11 +205,11 @@ def pd_cascade_loops(controller) -> dict:
     if not isinstance(controller, CascadedPD):
         raise ValueError(f"controller must be a quad2d.control.CascadedPD, got {type(controller).__name__}")
     c, p = controller, controller.params
-    b = p.l / p.I  # rad/s^2 per N of u2
+    l_over_I = p.l / p.I  # rad/s^2 per N of u2
     wa, za = c.omega_att, c.zeta_att
 
     def attitude(s):
-        return b * (c.kd_phi * s + c.kp_phi) / s**2
+        return l_over_I * (c.kd_phi * s + c.kp_phi) / s**2
 
     def follow(s):
         return wa**2 / (s**2 + 2 * za * wa * s + wa**2)
@@ -253,7 +264,7 @@ def feedback_gain(controller, params: Params, x_eq=None, step: float = 1e-6) -> 
 
 
 def input_loop(A, B, K) -> Callable:
-    """The loop gain cut at the plant input: ``L(s) = K (sI - A)^-1 B``.
+    """The loop gain cut at the plant input: ``L(s) = K (s I_n - A)^-1 B``.
 
     Parameters
     ----------
@@ -340,3 +351,172 @@ def delay_margin(A, B, K, omega=None) -> tuple[float, float]:
     if not math.isfinite(best[0]):
         raise ValueError("no eigenvalue of the loop gain crosses |lambda| = 1 on the frequency grid: widen omega")
     return best
+
+
+def channel_loop(A, B, K, channel: int) -> Callable:
+    """The scalar loop gain cut at one input channel, the other channels closed.
+
+    ``L_i(s) = k_i (s I_n - A + sum_{j != i} b_j k_j)^-1 b_i``, with ``b_j`` the
+    columns of ``B`` and ``k_j`` the rows of ``K`` (``du = -K dx``).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, k)
+    K : array_like, shape (k, n)
+    channel : int
+        Which input is cut, 0 to k - 1 (here 0 for ``u1``, 1 for ``u2``).
+
+    Returns
+    -------
+    callable
+        ``L_i(s)`` for a complex array ``s`` of shape (m,): shape (m,).
+
+    Examples
+    --------
+    With one input the channel loop is the loop gain: ``x_dot = u, u = -2 x``.
+
+    >>> complex(channel_loop([[0.0]], [[1.0]], [[2.0]], 0)(np.array([2j]))[0])
+    -1j
+    """
+    A, B, K = (np.asarray(a, dtype=float) for a in (A, B, K))
+    k = B.shape[1]
+    if not (isinstance(channel, (int, np.integer)) and 0 <= channel < k):
+        raise ValueError(f"channel must be an input index from 0 to {k - 1}, got {channel!r}")
+    others = [j for j in range(k) if j != channel]
+    A_i = A - B[:, others] @ K[others, :]
+    L = input_loop(A_i, B[:, [channel]], K[[channel], :])
+
+    def L_i(s):
+        return L(s)[:, 0, 0]
+
+    return L_i
+
+
+def gain_interval(L: Callable, omega=None) -> tuple[float, float]:
+    """The factors ``g`` by which a stable loop's gain can be scaled, ``L -> g L``, and stay stable.
+
+    The closed loop ``1 + g L(s) = 0`` can only lose stability where a root
+    crosses the imaginary axis, at ``L(j w) = -1/g``: where ``L`` crosses the
+    negative real axis.  The interval around ``g = 1`` is bounded by the
+    nearest such ``1 / |L(j w)|`` below and above 1.
+
+    Parameters
+    ----------
+    L : callable
+        ``L(s)`` for a complex array ``s``, shape (m,); stable when closed with ``g = 1``.
+    omega : array_like, optional
+        Frequency grid, rad/s (default :data:`OMEGA`); crossings are refined between points.
+
+    Returns
+    -------
+    low, high : float
+        The loop is stable for every ``g`` in ``(low, high)`` (``low`` 0 or
+        ``high`` inf if nothing bounds it on the grid).
+
+    Examples
+    --------
+    ``L = 8 / (s + 1)^3`` crosses the negative real axis at ``-1``, at
+    ``sqrt 3`` rad/s: any gain below 1 is stable, none above.
+
+    >>> low, high = gain_interval(lambda s: 8 / (s + 1) ** 3)
+    >>> low, round(high, 9)
+    (0.0, 1.0)
+    """
+    omega = OMEGA if omega is None else np.asarray(omega, dtype=float)
+    values = L(1j * omega)
+    crossings = _crossings(omega, lambda w: float(np.imag(L(np.array([1j * w]))[0])), np.imag(values))
+    found = [complex(L(np.array([1j * w]))[0]) for w in crossings]
+    try:  # the crossing at w = 0 of a loop without integrators, where L(0) is real
+        with np.errstate(all="ignore"):
+            at_zero = complex(np.asarray(L(np.array([0j]))).ravel()[0])
+        if np.isfinite(at_zero) and at_zero != 0:
+            found.append(complex(at_zero.real, 0.0))
+    except (np.linalg.LinAlgError, ZeroDivisionError):
+        pass  # a pole at s = 0: |L| is infinite there, no finite gain to cross
+    low, high = 0.0, math.inf
+    for value in found:
+        if value.real < 0.0:
+            g = 1.0 / abs(value)
+            if g < 1.0:
+                low = max(low, g)
+            else:
+                high = min(high, g)
+    return low, high
+
+
+@dataclass(frozen=True)
+class ChannelMargins:
+    """Margins of the loop cut at one input channel (:func:`channel_margins`).
+
+    Attributes
+    ----------
+    channel : int
+        The input cut.
+    crossover : float
+        The gain crossover (``|L_i| = 1``) where the phase margin is smallest, rad/s.
+    phase_margin : float
+        Smallest ``|arg(-L_i(j w_c))|`` over the gain crossovers, rad: the
+        phase, lead or lag, the channel tolerates.
+    gain_low, gain_high : float
+        The channel is stable for gain factors in ``(gain_low, gain_high)``
+        (:func:`gain_interval`): ``gain_low`` is the downward gain margin.
+    return_difference : float
+        ``min |1 + L_i(j w)|`` over the grid: the closest ``L_i`` comes to ``-1``.
+    """
+
+    channel: int
+    crossover: float
+    phase_margin: float
+    gain_low: float
+    gain_high: float
+    return_difference: float
+
+
+def channel_margins(A, B, K, omega=None) -> list[ChannelMargins]:
+    """Phase margin and gain interval of a state feedback, loop cut at each input channel in turn.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, k)
+    K : array_like, shape (k, n)
+        A stabilising feedback ``du = -K dx``.
+    omega : array_like, optional
+        Frequency grid, rad/s (default :data:`OMEGA`).
+
+    Returns
+    -------
+    list of ChannelMargins
+        One per input channel, in order.
+
+    Raises
+    ------
+    ValueError
+        If a channel's ``|L_i|`` never crosses 1 on the grid.
+
+    Examples
+    --------
+    LQR on ``x_dot = u`` with ``Q = 4``, ``R = 1``: ``K = 2``, ``L = 2 / s``, a
+    phase margin of 90 degrees and every gain factor above 0 stable.
+
+    >>> m, = channel_margins([[0.0]], [[1.0]], [[2.0]])
+    >>> round(math.degrees(m.phase_margin), 6), m.gain_low, m.gain_high
+    (90.0, 0.0, inf)
+    """
+    omega = OMEGA if omega is None else np.asarray(omega, dtype=float)
+    out = []
+    for i in range(np.asarray(B).shape[1]):
+        L = channel_loop(A, B, K, i)
+        values = L(1j * omega)
+        crossovers = _crossings(omega, lambda w: math.log(abs(complex(L(np.array([1j * w]))[0]))),
+                                np.log(np.abs(values)))
+        if not crossovers:
+            raise ValueError(f"the loop cut at channel {i} never crosses |L| = 1 on the frequency grid: widen omega")
+        pms = [abs(float(np.angle(-complex(L(np.array([1j * w]))[0])))) for w in crossovers]
+        j = int(np.argmin(pms))
+        low, high = gain_interval(L, omega)
+        out.append(ChannelMargins(channel=i, crossover=float(crossovers[j]), phase_margin=pms[j],
+                                  gain_low=low, gain_high=high,
+                                  return_difference=float(np.abs(1.0 + values).min())))
+    return out

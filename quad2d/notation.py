@@ -157,6 +157,75 @@ _AFTER_PARAMS = [
     ("L(s)", "L", "loop gain: what a signal is multiplied by once round a feedback loop", "-"),
 ]
 
+# Estimation (chapter 11): sensors and the Kalman filter.
+_ESTIMATION = [
+    (
+        r"\boldsymbol{\eta}_k",
+        "eta",
+        r"measurement at sample $k$, $[y, z, \phi, \dot\phi + \beta]$ plus noise (never $\zeta$, the damping ratio)",
+        "m, m, rad, rad/s",
+    ),
+    ("H", "H", r"measurement matrix: the noise-free measurement is $H\mathbf{x}$ (plus the gyro bias)", "-"),
+    (r"\mathbf{v}_k", "v", r"measurement noise at sample $k$, $\mathbf{v}_k \sim N(0, \Sigma_v)$", "m, m, rad, rad/s"),
+    (r"\beta", "bias", r"bias of the rate gyro: it reads $\dot\phi + \beta$", "rad/s"),
+    (
+        r"q_\beta",
+        "bias_walk",
+        r"random-walk intensity of the gyro bias: over $\Delta t$ it changes by $q_\beta\sqrt{\Delta t}\,N(0, 1)$",
+        "rad/s per sqrt(s)",
+    ),
+    (r"\sigma_{\beta,0}", "bias_sigma", "standard deviation of the gyro bias at the start of a run", "rad/s"),
+    (r"\hat{\mathbf{x}}_k", "kf.x", r"the filter's estimate of the state (and of $\beta$) at sample $k$", "units of x"),
+    (r"\Phi", "Phi", r"discrete state matrix $e^{A\Delta t}$ (never $\phi$, the body angle)", "-"),
+    (r"\Gamma", "Gamma", r"discrete input matrix $\int_0^{\Delta t} e^{As}\,ds\,B$", "by entry"),
+    (r"\Sigma_k", "Sigma", "covariance of the error of the state estimate at sample $k$ (never $P$, the Riccati solution)",
+     "by entry"),
+    (r"\Sigma_w", "Sigma_w", "process-noise covariance of the filter's model (never $Q$, the LQR weight)", "by entry"),
+    (r"\Sigma_v", "Sigma_v", "measurement-noise covariance (never $R$, the LQR weight)", "by entry"),
+    (r"\boldsymbol{\nu}_k", "nu", r"innovation $\boldsymbol{\eta}_k - H\hat{\mathbf{x}}_k^-$", "m, m, rad, rad/s"),
+    ("S_k", "S", r"innovation covariance $H\Sigma_k^- H^T + \Sigma_v$", "by entry"),
+    ("K_f", "K_f", "Kalman (filter) gain (never $K$, the state-feedback gain, nor $L$, the loop gain)", "by entry"),
+    (r"\varepsilon_k", "nees", r"normalised estimation error squared (NEES), $\mathbf{e}^T\Sigma_k^{-1}\mathbf{e}$", "-"),
+    (r"\varepsilon_{\nu,k}", "nis", r"normalised innovation squared (NIS), $\boldsymbol{\nu}_k^T S_k^{-1}\boldsymbol{\nu}_k$",
+     "-"),
+    (r"\tau_c", "ComplementaryFilter.tau", "crossover time constant of a complementary filter", "s"),
+]
+
+# Learning (chapters 12-14).
+_LEARNING = [
+    (
+        r"\mathbf{x}_t",
+        "x (in an episode)",
+        r"state at step $t$ of an episode (never $s_t$); simulation samples stay $\mathbf{x}_k$",
+        "m, m, rad, m/s, m/s, rad/s",
+    ),
+    (r"(\cdot)_t", "t (in an episode)", "step index in an episode, as a subscript", "-"),
+    (r"\mathbf{o}_t", "obs", "observation: what the policy is given at step $t$", "by entry"),
+    (r"\mathbf{a}_t", "action", "action the policy takes at step $t$", "by entry"),
+    ("r_t", "reward", "reward after the action at step $t$", "-"),
+    (r"\boldsymbol{\theta}", "theta", "policy parameters", "-"),
+    (r"\pi_{\boldsymbol\theta}", "Policy", r"policy with parameters $\boldsymbol{\theta}$: the action given the observation", "-"),
+    (r"\boldsymbol{\psi}", "theta_v", r"critic (value) parameters (never $\phi$, the body angle)", "-"),
+    (r"V(\mathbf{x})", "value", "value function: the expected return from a state", "-"),
+    (r"\gamma", "gamma", "discount factor of the return", "-"),
+    ("G_t", "rewards_to_go", r"return (reward-to-go) from step $t$, $\sum_{i \ge t} \gamma^{i-t} r_i$", "-"),
+    (r"\hat{A}_t", "adv", "advantage estimate at step $t$ (never bare $A$, the state matrix)", "-"),
+    (r"\lambda_{\mathrm{GAE}}", "PPOConfig.lam", r"parameter of generalised advantage estimation (bare $\lambda$ is an eigenvalue)",
+     "-"),
+    (r"\epsilon_{\mathrm{clip}}", "PPOConfig.clip", "clip range of PPO's probability ratio", "-"),
+    (r"\sigma_{\mathrm{ES}}", "ESConfig.sigma", "perturbation scale of evolution strategies", "-"),
+    (r"n_{\mathrm{pop}}", "2 * ESConfig.pairs", "population size of evolution strategies", "-"),
+    (r"n_{\mathrm{batch}}", "batch", "batch size (never $B$, the input matrix)", "-"),
+    (r"\alpha", "lr", "learning rate, Adam's step size", "-"),
+    (r"\mathcal{L}", "loss", "loss minimised by a learner", "-"),
+    (
+        r"\bar{\mathbf{x}}_t",
+        "x_bar",
+        r"adjoint of backpropagation through time, $\partial\mathcal{L}/\partial\mathbf{x}_t$ (never $\lambda$)",
+        "1/units of x",
+    ),
+]
+
 
 def notation_rows(params: Params = Params()) -> list[Entry]:
     """Every symbol of the book, in reading order.
@@ -170,8 +239,9 @@ def notation_rows(params: Params = Params()) -> list[Entry]:
     -------
     list of Entry
         Coordinates and state first, then inputs and thrusts, the parameters
-        (one per :class:`Params` field, code name ``params.<field>``) and the
-        remaining symbols.
+        (one per :class:`Params` field, code name ``params.<field>``), the
+        remaining symbols of the model and its control, then those of
+        estimation (chapter 11) and of learning (chapters 12 to 14).
     """
     rows = [Entry(*row) for row in _BEFORE_PARAMS]
     realistic = Params.realistic()
@@ -186,7 +256,7 @@ def notation_rows(params: Params = Params()) -> list[Entry]:
                 realistic=getattr(realistic, f.name),
             )
         )
-    rows += [Entry(*row) for row in _AFTER_PARAMS]
+    rows += [Entry(*row) for row in _AFTER_PARAMS + _ESTIMATION + _LEARNING]
     return rows
 
 

@@ -9,7 +9,8 @@ import pytest
 
 from quad2d import Params
 from quad2d.control import LQR, CascadedPD, linearize
-from quad2d.frequency import delay_margin, feedback_gain, input_loop, margins, pd_cascade_loops
+from quad2d.frequency import (channel_loop, channel_margins, delay_margin, feedback_gain, gain_interval, input_loop,
+                              margins, pd_cascade_loops)
 
 VEHICLES = [Params(), Params.realistic()]
 
@@ -85,3 +86,60 @@ def test_input_loop_is_K_times_the_resolvent():
     L = input_loop(A, B, K)(s)
     for k in range(2):
         np.testing.assert_allclose(L[k], K @ np.linalg.inv(s[k] * np.eye(6) - A) @ B, rtol=1e-12)
+
+
+@pytest.mark.parametrize("params", VEHICLES, ids=["post", "realistic"])
+def test_lqr_has_its_guaranteed_margins_in_each_input_channel(params):
+    """Safonov and Athans (1977): full-state LQR with a diagonal R has |1 + L_i| >= 1 in each channel,
+    so a phase margin of at least 60 degrees and a gain margin of [1/2, inf)."""
+    A, B = linearize(params)
+    lqr = LQR(params)
+    assert np.count_nonzero(lqr.R - np.diag(np.diag(lqr.R))) == 0  # the guarantee needs a diagonal R
+    found = channel_margins(A, B, lqr.K)
+    assert [m.channel for m in found] == [0, 1]
+    for m in found:
+        assert m.phase_margin >= math.radians(60.0)
+        assert m.gain_low <= 0.5 and m.gain_high == math.inf
+        assert m.return_difference >= 1.0 - 1e-6
+    # the interval against a second computation: the closed loop's eigenvalues with one channel's gain scaled
+    for m in found:
+        def slowest(g, i=m.channel):
+            D = np.eye(2)
+            D[i, i] = g
+            return np.linalg.eigvals(A - B @ D @ lqr.K).real.max()
+        if m.gain_low > 0:
+            assert slowest(0.99 * m.gain_low) > 0 > slowest(1.01 * m.gain_low)
+        else:
+            assert slowest(1e-3) < 0
+        assert slowest(1e3) < 0
+    # and the guarantee holds for both channels at once: any gains in [1/2, 100], any phases within 60 degrees
+    # (both are inside its disk, a complex factor l_i with Re l_i > 1/2 in each channel)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        for factors in (rng.uniform(0.5, 100.0, 2), np.exp(1j * rng.uniform(-1, 1, 2) * math.radians(60.0)),
+                        rng.uniform(0.5, 20.0, 2) + 1j * rng.uniform(-20.0, 20.0, 2)):
+            assert np.linalg.eigvals(A - B @ np.diag(factors) @ lqr.K).real.max() < 0
+    # the phase margin is exact: a lag of exactly that much in its channel puts a closed-loop pole at j w_c
+    for m in found:
+        D = np.eye(2, dtype=complex)
+        D[m.channel, m.channel] = np.exp(-1j * m.phase_margin)
+        assert min(abs(np.linalg.eigvals(A - B @ D @ lqr.K) - 1j * m.crossover)) < 1e-6 * m.crossover
+
+
+def test_channel_loop_and_gain_interval_closed_forms():
+    A, B = linearize(Params.realistic())
+    K = LQR(Params.realistic()).K
+    s = np.array([0.7j, 2.0 + 5j])
+    L1 = channel_loop(A, B, K, 1)(s)
+    A_1 = A - np.outer(B[:, 0], K[0])  # channel 0 closed
+    for k in range(2):
+        assert L1[k] == pytest.approx(K[1] @ np.linalg.solve(s[k] * np.eye(6) - A_1, B[:, 1]), rel=1e-12)
+    # L = 8 / (s + 1)^3 crosses the negative real axis at -1: stable for every gain below 1, none above
+    low, high = gain_interval(lambda s: 8 / (s + 1) ** 3)
+    assert low == 0.0 and high == pytest.approx(1.0, rel=1e-9)
+    # an unstable open loop, L = (4/3)(s + 3) / ((s - 1)(s + 2)): the closed loop s^2 + (1 + 4g/3) s + 4g - 2
+    # is stable exactly for g > 1/2 (the crossing at w = 0, L(0) = -2)
+    low, high = gain_interval(lambda s: 4 / 3 * (s + 3) / ((s - 1) * (s + 2)))
+    assert low == pytest.approx(0.5, rel=1e-12) and high == math.inf
+    with pytest.raises(ValueError, match="channel must be an input index"):
+        channel_loop(A, B, K, 2)

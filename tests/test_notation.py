@@ -104,3 +104,62 @@ def test_ned_note_matches_the_dynamics():
         assert np.isclose(p.m * -xdot[4], p.m * p.g - (F1 + F2) * np.cos(phi_ned))
         assert np.isclose(p.I * -xdot[5], -p.l * (F1 - F2))
     assert not re.search(r"\$\$", note)  # inline math only: it sits in a list
+
+
+# The book-wide decisions for estimation (chapter 11) and learning (chapters 12-14): symbol -> code name.
+ESTIMATION = {
+    r"\boldsymbol{\eta}_k": "eta", "H": "H", r"\boldsymbol{\nu}_k": "nu", "S_k": "S", r"\beta": "bias",
+    r"\Sigma_k": "Sigma", r"\Sigma_w": "Sigma_w", r"\Sigma_v": "Sigma_v", "K_f": "K_f", r"\mathbb{I}_n": "np.eye(n)",
+    r"\varepsilon_k": "nees", r"\varepsilon_{\nu,k}": "nis", r"q_\beta": "bias_walk",
+}
+LEARNING = {
+    r"\mathbf{x}_t": "x (in an episode)", r"\mathbf{o}_t": "obs", r"\mathbf{a}_t": "action", "r_t": "reward",
+    r"\pi_{\boldsymbol\theta}": "Policy", r"\boldsymbol{\theta}": "theta", r"\boldsymbol{\psi}": "theta_v",
+    r"V(\mathbf{x})": "value", r"\gamma": "gamma", "G_t": "rewards_to_go", r"\hat{A}_t": "adv",
+    r"\lambda_{\mathrm{GAE}}": "PPOConfig.lam", r"\epsilon_{\mathrm{clip}}": "PPOConfig.clip",
+    r"\sigma_{\mathrm{ES}}": "ESConfig.sigma", r"n_{\mathrm{pop}}": "2 * ESConfig.pairs", r"n_{\mathrm{batch}}": "batch",
+    r"\alpha": "lr", r"\bar{\mathbf{x}}_t": "x_bar", r"\mathcal{L}": "loss", "c_d": "params.drag",
+}
+BY_SYMBOL = {r.symbol: r for r in ROWS}
+
+
+@pytest.mark.parametrize("symbol, code", [*ESTIMATION.items(), *LEARNING.items()])
+def test_estimation_and_learning_symbols_are_in_the_table_with_code_meaning_and_unit(symbol, code):
+    row = BY_SYMBOL[symbol]
+    assert row.code == code
+    assert row.meaning and row.unit
+
+
+def test_one_meaning_per_symbol():
+    # no symbol, and no code name, appears twice; the symbols the decisions keep apart stay apart
+    symbols = [r.symbol for r in ROWS]
+    assert sorted(s for s in set(symbols) if symbols.count(s) > 1) == []
+    assert "b" not in symbols and "s_t" not in symbols and r"\phi_v" not in symbols
+    assert BY_SYMBOL[r"\zeta"].code == "zeta" and "damping" in BY_SYMBOL[r"\zeta"].meaning
+    assert "LQR" in BY_SYMBOL["Q"].meaning and "LQR" in BY_SYMBOL["R"].meaning
+    assert "state-feedback" in BY_SYMBOL["K"].meaning and "loop gain" in BY_SYMBOL["L(s)"].meaning
+    assert "eigenvalue" in BY_SYMBOL[r"\lambda"].meaning and "body angle" in BY_SYMBOL[r"\phi"].meaning
+    # the table's cells never hold a pipe, which would split a Markdown row
+    for r in ROWS:
+        assert "|" not in r.meaning + r.unit + r.code + r.symbol, r
+
+
+def test_the_estimation_code_names_exist_in_the_package():
+    import numpy as np
+
+    from quad2d import kalman
+    from quad2d.kalman import ComplementaryFilter, KalmanFilter
+    from quad2d.learn.es import ESConfig
+    from quad2d.learn.ppo import PPOConfig
+    from quad2d.sensors import Sensors
+
+    s = Sensors()
+    kf = KalmanFilter(Params.realistic(), s, 0.004, [0.05, 0.05, 5e-4])
+    kf.predict(kf.u_hover)
+    kf.update(np.zeros(4))
+    for name in ("H", "Phi", "Gamma", "Sigma", "Sigma_w", "Sigma_v", "K_f", "x", "bias"):
+        assert hasattr(kf, name), name
+    assert hasattr(s, "bias_walk") and hasattr(s, "bias_sigma") and hasattr(kalman, "nees")
+    assert hasattr(kf, "nis") and hasattr(ComplementaryFilter(Params.realistic(), 0.004), "tau")
+    assert {"lam", "clip"} <= set(PPOConfig.__dataclass_fields__) and {"sigma", "pairs"} <= set(
+        ESConfig.__dataclass_fields__)
