@@ -45,7 +45,7 @@ jobs:
           python -m venv /tmp/wheel-venv
           /tmp/wheel-venv/bin/pip install --disable-pip-version-check -q "$(ls dist/*.whl)[envs]"
           cd /tmp
-          /tmp/wheel-venv/bin/python -c "import quad2d, gymnasium; env = gymnasium.make('quad2d/Hover-v0'); env.reset(seed=0); print(quad2d.__version__)"
+          /tmp/wheel-venv/bin/python -c "import gymnasium; gymnasium.make('quad2d.envs:quad2d/Hover-v0').reset(seed=0)"
           /tmp/wheel-venv/bin/quad2d --help
       - uses: actions/upload-artifact@v4
         with:
