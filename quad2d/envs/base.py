@@ -39,11 +39,18 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..params import Params
-from .core import QuadBatch, check_action
+from .core import QuadBatch, check_action, check_whole
 from .render import draw_frame
 
 __all__ = ["QuadEnv", "QuadVectorEnv", "DOMAIN_RANDOMISATION", "randomisation_ranges", "GUSTS", "gust_ranges",
-           "gust_force"]
+           "gust_force", "MAX_STEPS", "MAX_ENVS", "RESET_OPTIONS"]
+
+#: Largest episode length (actions) the environments accept.
+MAX_STEPS = 10_000_000
+#: Largest number of sub-environments of a vector env.
+MAX_ENVS = 10_000_000
+#: The keys ``reset(options=...)`` accepts.
+RESET_OPTIONS = ("state", "gust")
 
 #: Default domain-randomisation ranges: factors on the nominal m, I and F_max,
 #: and drag in N s/m, each drawn uniformly per episode.
@@ -73,7 +80,12 @@ def randomisation_ranges(domain_randomisation) -> np.ndarray | None:
                 f"got {domain_randomisation!r}"
             )
         ranges.update(domain_randomisation)
-    table = np.array([ranges[k] for k in ("m", "I", "F_max", "drag")], dtype=float)
+    try:
+        table = np.array([ranges[k] for k in ("m", "I", "F_max", "drag")], dtype=float)
+    except (TypeError, ValueError):
+        table = np.zeros(0)
+    if table.shape != (4, 2):
+        raise ValueError(f"domain_randomisation ranges must each be a (low, high) pair of numbers, got {ranges}")
     low, high = table[:, 0], table[:, 1]
     if not (np.all(np.isfinite(table)) and np.all(low <= high) and np.all(low[:3] > 0) and low[3] >= 0):
         raise ValueError(f"domain_randomisation ranges must be finite (low, high) pairs, positive factors, got {ranges}")
@@ -130,7 +142,10 @@ def _draw_gust(rng, ranges, nominal: Params) -> np.ndarray:
 
 
 def _check_gusts(gust, shape: tuple) -> np.ndarray:
-    arr = np.array(gust, dtype=float)  # a copy
+    try:
+        arr = np.array(gust, dtype=float)  # a copy
+    except (TypeError, ValueError):
+        arr = np.zeros(0)
     if arr.shape != shape or not np.all(np.isfinite(arr)) or np.any(arr[..., 3] < 0.0):
         raise ValueError(f"options['gust'] must be finite gusts [d_y, d_z, t_start, duration] (N, N, s, s; "
                          f"duration >= 0) of shape {shape}")
@@ -164,17 +179,42 @@ def _draw_vehicle(rng, ranges, nominal: Params) -> np.ndarray:
     return np.array([nominal.m * r[0], nominal.I * r[1], nominal.F_max * r[2], r[3]])
 
 
-def _check_states(x0, shape: tuple) -> np.ndarray:
-    arr = np.asarray(x0, dtype=float)
+def _check_states(x0, shape: tuple, l: float) -> np.ndarray:
+    try:
+        arr = np.array(x0, dtype=float)  # a copy
+    except (TypeError, ValueError):
+        arr = np.zeros(0)
     if arr.shape != shape or not np.all(np.isfinite(arr)):
         raise ValueError(f"options['state'] must be finite states [y, z, phi, y_dot, z_dot, phi_dot] of shape {shape}")
+    lowest = arr[..., 1] - l * np.abs(np.sin(arr[..., 2]))
+    if np.any(lowest < 0.0):
+        raise ValueError("options['state'] must start every vehicle above the ground: z - l |sin(phi)| >= 0 "
+                         f"(l = {l} m), got a lowest point at {float(np.min(lowest))!r} m")
     return arr
 
 
-def _check_whole(value, name: str, least: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-        raise ValueError(f"{name} must be a whole number >= {least}, got {value!r}")
-    return int(value)
+def _check_options(options) -> dict:
+    """``reset``'s options as a dict (None: empty), or raise ValueError."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ValueError(f"reset(options=...) must be None or a dict with keys among {list(RESET_OPTIONS)}, "
+                         f"got {options!r}")
+    unknown = set(options) - set(RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"reset(options=...): unknown keys {sorted(map(str, unknown))}; "
+                         f"the keys are {list(RESET_OPTIONS)}")
+    return options
+
+
+def _check_seed(seed):
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
+        raise ValueError(f"seed must be None or a whole number >= 0, got {seed!r}")
+    return None if seed is None else int(seed)
+
+
+def _check_whole(value, name: str, least: int = 1, most: int | None = None) -> int:
+    return check_whole(value, name, least, most)
 
 
 class QuadEnv(gym.Env):
@@ -215,10 +255,12 @@ class QuadEnv(gym.Env):
         self.task = task
         self.batch = QuadBatch(1, Params.realistic() if params is None else params, action_mode, dt,
                                _check_whole(substeps, "substeps"))
-        self.max_steps = _check_whole(max_steps, "max_steps")
+        self.max_steps = _check_whole(max_steps, "max_steps", 1, MAX_STEPS)
         self.ranges = randomisation_ranges(domain_randomisation)
         self.gust_ranges = gust_ranges(gusts)
         self.gust = np.zeros(4)
+        self._needs_reset = True
+        self._step_one = getattr(task, "step_one", None)
         self._gusty = self.gust_ranges is not None  # whether the steps apply gusts (also once one is imposed)
         self.render_mode = render_mode
         self.observation_space = task.observation_space
@@ -253,33 +295,68 @@ class QuadEnv(gym.Env):
         observation : ndarray, float32
         info : dict
         """
-        super().reset(seed=seed)
-        x0 = self.task.sample_start(self.np_random)
-        if options and "state" in options:
-            x0 = _check_states(options["state"], (6,))
+        options = _check_options(options)
+        state = _check_states(options["state"], (6,), self.batch.nominal.l) if "state" in options else None
+        gust = _check_gusts(options["gust"], (4,)) if "gust" in options else None
+        super().reset(seed=_check_seed(seed))
+        x0 = self.task.sample_start(self.np_random)  # drawn all the same, so the draws after it do not move
+        if state is not None:
+            x0 = state
         if self.ranges is not None:
             self.batch.set_params([0], _draw_vehicle(self.np_random, self.ranges, self.batch.nominal)[None])
         self.gust = np.zeros(4)
         if self.gust_ranges is not None:
             self.gust = _draw_gust(self.np_random, self.gust_ranges, self.batch.nominal)
-        if options and "gust" in options:
-            self.gust, self._gusty = _check_gusts(options["gust"], (4,)), True
+        if gust is not None:
+            self.gust, self._gusty = gust, True
         self.batch.set_state(np.array([0]), x0[None])
         self.batch.u = np.zeros((1, 2))
         self._elapsed = 0
+        self._needs_reset = False
+        self._restart_task()
         return self.task.observe(self.batch)[0], self._info()
 
+    def _restart_task(self) -> None:
+        """Let a task with memory (one with a ``restart`` method) forget the last episode."""
+        restart = getattr(self.task, "restart", None)
+        if restart is not None:
+            restart(self.batch, np.array([0]))
+
     def step(self, action):
+        """Apply an action for one control period (Gymnasium's ``step``).
+
+        Parameters
+        ----------
+        action : array_like, shape (2,)
+            Floating-point numbers in [-1, 1] (see :data:`quad2d.envs.ACTION_MODES`).
+
+        Returns
+        -------
+        observation, reward, terminated, truncated, info
+
+        Raises
+        ------
+        gymnasium.error.ResetNeeded
+            Before the first ``reset``.
+        ValueError
+            On a bad action.
+        """
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("call reset() before step(): the environment has no episode yet")
         a = check_action(action, (2,))[None]
         if self._gusty:
             self.batch.d = gust_force(self.gust[None], self._elapsed * self.batch.control_period)
         self.batch.advance(a)
         self._elapsed += 1
-        obs = self.task.observe(self.batch)[0]
-        reward = float(self.task.reward(self.batch, a)[0])
-        terminated = bool(self.task.terminated(self.batch)[0])
+        if self._step_one is not None:  # the task's float path: the same numbers, less overhead
+            obs, reward, terminated, info = self._step_one(self.batch)
+        else:
+            obs = self.task.observe(self.batch)[0]
+            reward = float(self.task.reward(self.batch, a)[0])
+            terminated = bool(self.task.terminated(self.batch)[0])
+            info = self._info()
         truncated = (not terminated) and self._elapsed >= self.max_steps
-        return obs, reward, terminated, truncated, self._info()
+        return obs, reward, terminated, truncated, info
 
     def render(self):
         """An RGB frame of the vehicle, shape (H, W, 3), uint8 (``render_mode="rgb_array"``)."""
@@ -324,11 +401,11 @@ class QuadVectorEnv(VectorEnv):
                  domain_randomisation=None, render_mode=None, gusts=None):
         if render_mode is not None:
             raise ValueError("the vector environments do not render; use the single env with render_mode='rgb_array'")
-        self.num_envs = _check_whole(num_envs, "num_envs")
+        self.num_envs = _check_whole(num_envs, "num_envs", 1, MAX_ENVS)
         self.task = task
         self.batch = QuadBatch(self.num_envs, Params.realistic() if params is None else params, action_mode, dt,
                                _check_whole(substeps, "substeps"))
-        self.max_steps = _check_whole(max_steps, "max_steps")
+        self.max_steps = _check_whole(max_steps, "max_steps", 1, MAX_STEPS)
         self.ranges = randomisation_ranges(domain_randomisation)
         self.gust_ranges = gust_ranges(gusts)
         self.gust = np.zeros((self.num_envs, 4))
@@ -338,8 +415,9 @@ class QuadVectorEnv(VectorEnv):
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / self.batch.control_period))
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
-        self._rngs = None
+        self._rngs: list | None = None
         self.final_states = np.full((self.num_envs, 6), np.nan)
 
     @property
@@ -354,7 +432,9 @@ class QuadVectorEnv(VectorEnv):
         elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             seeds = [int(seed) + i for i in range(n)]
         else:
-            seeds = list(seed)
+            if not isinstance(seed, (list, tuple, np.ndarray)):
+                raise ValueError(f"seed must be None, a whole number or a list of {n} whole numbers, got {seed!r}")
+            seeds = [_check_seed(s) for s in list(seed)]
             if len(seeds) != n:
                 raise ValueError(f"reset(seed=...) needs one seed per sub-environment ({n}), got {len(seeds)}")
         self._rngs = [seeding.np_random(s)[0] for s in seeds]
@@ -364,8 +444,10 @@ class QuadVectorEnv(VectorEnv):
         starts = np.empty((len(index), 6))
         vehicles = np.empty((len(index), 4)) if self.ranges is not None else None
         gusts = np.zeros((len(index), 4))
+        rngs = self._rngs
+        assert rngs is not None  # seeded by reset
         for j, i in enumerate(index):
-            rng = self._rngs[i]
+            rng = rngs[i]
             starts[j] = self.task.sample_start(rng)
             if vehicles is not None:
                 vehicles[j] = _draw_vehicle(rng, self.ranges, self.batch.nominal)
@@ -376,6 +458,13 @@ class QuadVectorEnv(VectorEnv):
         self.gust[index] = gusts
         self.batch.set_state(index, starts)
         self._elapsed[index] = 0
+        self._restart_task(index)
+
+    def _restart_task(self, index: np.ndarray) -> None:
+        """Let a task with memory (one with a ``restart`` method) forget the episodes ``index`` ended."""
+        restart = getattr(self.task, "restart", None)
+        if restart is not None:
+            restart(self.batch, index)
 
     def reset(self, *, seed=None, options=None):
         """Start an episode in every sub-environment (Gymnasium's ``reset``).
@@ -395,14 +484,19 @@ class QuadVectorEnv(VectorEnv):
         observations : ndarray, shape (N, obs_dim), float32
         infos : dict
         """
+        options = _check_options(options)
+        n = self.num_envs
+        state = _check_states(options["state"], (n, 6), self.batch.nominal.l) if "state" in options else None
+        gust = _check_gusts(options["gust"], (n, 4)) if "gust" in options else None
         if seed is not None or self._rngs is None:
             self._seed(seed)
-        self._restart(np.arange(self.num_envs))
-        if options and "state" in options:
-            self.batch.set_state(np.arange(self.num_envs), _check_states(options["state"], (self.num_envs, 6)))
-        if options and "gust" in options:
-            self.gust, self._gusty = _check_gusts(options["gust"], (self.num_envs, 4)), True
-        self.batch.u = np.zeros((self.num_envs, 2))
+        self._restart(np.arange(n))
+        if state is not None:
+            self.batch.set_state(np.arange(n), state)
+            self._restart_task(np.arange(n))
+        if gust is not None:
+            self.gust, self._gusty = gust, True
+        self.batch.u = np.zeros((n, 2))
         return self.task.observe(self.batch), self._infos(self.task.info(self.batch))
 
     def _infos(self, info: dict, mask=None) -> dict:
@@ -414,6 +508,27 @@ class QuadVectorEnv(VectorEnv):
         return out
 
     def step(self, actions):
+        """Apply one action per sub-environment for one control period (Gymnasium's ``step``).
+
+        Parameters
+        ----------
+        actions : array_like, shape (N, 2)
+            Floating-point numbers in [-1, 1].
+
+        Returns
+        -------
+        observations, rewards, terminations, truncations, infos
+            As described in the class docstring (autoreset ``SAME_STEP``).
+
+        Raises
+        ------
+        gymnasium.error.ResetNeeded
+            Before the first ``reset``.
+        ValueError
+            On bad actions.
+        """
+        if self._rngs is None:
+            raise gym.error.ResetNeeded("call reset() before step(): the vector environment has no episodes yet")
         a = check_action(actions, (self.num_envs, 2))
         if self._gusty:
             self.batch.d = gust_force(self.gust, self._elapsed * self.batch.control_period)

@@ -51,6 +51,7 @@ import gymnasium as gym
 import numpy as np
 
 from .base import QuadEnv, QuadVectorEnv
+from .core import _fclip, _fcos, _fexp, _fsin
 
 __all__ = ["HoverTask", "HoverEnv", "HoverVectorEnv", "TARGET", "OBS_SCALES", "REWARD_WEIGHTS", "BOX",
            "SUCCESS_RADIUS", "SUCCESS_SPEED", "success"]
@@ -95,6 +96,13 @@ def success(position_error, speed, crashed) -> np.ndarray:
     return (np.asarray(position_error) < SUCCESS_RADIUS) & (np.asarray(speed) < SUCCESS_SPEED) & ~np.asarray(crashed)
 
 
+def _sin_cos(batch) -> tuple:
+    """``sin(phi), cos(phi)`` of a batch's states (computed once per state by a QuadBatch)."""
+    if hasattr(batch, "sin_cos"):
+        return batch.sin_cos()
+    return np.sin(batch.x[2]), np.cos(batch.x[2])
+
+
 class HoverTask:
     """Start states, observation, reward and termination of Hover (see the module docstring).
 
@@ -105,10 +113,17 @@ class HoverTask:
     """
 
     def __init__(self, target=TARGET):
-        self.target = np.asarray(target, dtype=float)
+        try:
+            self.target = np.array(target, dtype=float)
+        except (TypeError, ValueError):
+            self.target = np.zeros(0)
+        if self.target.shape != (2,) or not np.all(np.isfinite(self.target)):
+            raise ValueError(f"target must be a position (y_t, z_t) of two finite numbers, m, got {target!r}")
         high = np.array([OBS_LIMIT] * 4 + [1.0, 1.0, OBS_LIMIT], dtype=np.float32)
         self.observation_space = gym.spaces.Box(-high, high, (7,), np.float32)
         self._start_centre = np.array([self.target[0], self.target[1], 0, 0, 0, 0], dtype=float)
+        self._memo: tuple | None = None
+        self._target = (float(self.target[0]), float(self.target[1]))
 
     def sample_start(self, rng) -> np.ndarray:
         """A start state (6,), uniform between the ranges, drawn with one ``rng.random(6)`` call."""
@@ -119,30 +134,98 @@ class HoverTask:
         return y - self.target[0], z - self.target[1], phi, y_dot, z_dot, phi_dot
 
     def observe(self, batch, dtype=np.float32) -> np.ndarray:
-        """Observations, shape (N, 7), float32 (or ``dtype``: BPTT differentiates them in float64)."""
-        ey, ez, phi, y_dot, z_dot, phi_dot = self._errors(batch)
+        """Observations, shape (N, 7), float32 (or ``dtype``: BPTT differentiates them in float64).
+
+        Reads the batch only (``sin(phi), cos(phi)`` from :meth:`QuadBatch.sin_cos`).
+        """
+        y, z, phi, y_dot, z_dot, phi_dot = batch.x
+        sin_phi, cos_phi = _sin_cos(batch)
         sp, sv, sr = OBS_SCALES["position"], OBS_SCALES["velocity"], OBS_SCALES["rate"]
-        obs = np.stack([ey / sp, ez / sp, y_dot / sv, z_dot / sv, np.sin(phi), np.cos(phi), phi_dot / sr], axis=-1)
-        return np.clip(obs, -OBS_LIMIT, OBS_LIMIT).astype(dtype)
+        obs = np.empty((7, y.shape[0]))
+        np.subtract(y, self.target[0], out=obs[0])
+        np.divide(obs[0], sp, out=obs[0])
+        np.subtract(z, self.target[1], out=obs[1])
+        np.divide(obs[1], sp, out=obs[1])
+        np.divide(y_dot, sv, out=obs[2])
+        np.divide(z_dot, sv, out=obs[3])
+        obs[4] = sin_phi
+        obs[5] = cos_phi
+        np.divide(phi_dot, sr, out=obs[6])
+        np.clip(obs, -OBS_LIMIT, OBS_LIMIT, out=obs)
+        return obs.T.astype(dtype, order="C")
+
+    def _distance_speed(self, batch) -> tuple:
+        """``|p - p_t|`` (m) and ``|v|`` (m/s), shape (N,) each, computed once per state (a cache, no memory)."""
+        memo = self._memo
+        if memo is not None and memo[0] is batch.x:
+            return memo[1], memo[2]
+        ey, ez, _, y_dot, z_dot, _ = self._errors(batch)
+        distance, speed = np.hypot(ey, ez), np.hypot(y_dot, z_dot)
+        self._memo = (batch.x, distance, speed)
+        return distance, speed
 
     def reward(self, batch, action) -> np.ndarray:
         """Rewards, shape (N,): ``(exp(-(c_pos + c_vel + c_rate)) + exp(-c_hold)) / 2``."""
-        ey, ez, _, y_dot, z_dot, phi_dot = self._errors(batch)
         w = REWARD_WEIGHTS
-        distance = np.hypot(ey, ez)
-        cost = distance / w["position"] + w["velocity"] * np.hypot(y_dot, z_dot) + w["rate"] * np.abs(phi_dot)
-        return 0.5 * (np.exp(-cost) + np.exp(-distance / w["hold"]))
+        distance, speed = self._distance_speed(batch)
+        cost = distance / w["position"]
+        cost += w["velocity"] * speed
+        cost += w["rate"] * np.abs(batch.x[5])
+        np.negative(cost, out=cost)
+        np.exp(cost, out=cost)
+        hold = distance / w["hold"]
+        np.negative(hold, out=hold)
+        np.exp(hold, out=hold)
+        cost += hold
+        cost *= 0.5
+        return cost
 
     def terminated(self, batch) -> np.ndarray:
         """Crashes, shape (N,) bool: ground contact of a rotor tip or C, or out of the box."""
-        y, z, phi = batch.x[0], batch.x[1], batch.x[2]
-        lowest = z - batch.nominal.l * np.abs(np.sin(phi))
+        y, z = batch.x[0], batch.x[1]
+        lowest = np.abs(_sin_cos(batch)[0])
+        lowest *= batch.nominal.l
+        np.subtract(z, lowest, out=lowest)
         return (lowest < 0.0) | (np.abs(y - self.target[0]) > BOX["y"]) | (z - self.target[1] > BOX["z_above"])
 
     def info(self, batch) -> dict:
         """``position_error`` (m) and ``speed`` (m/s), each of shape (N,)."""
-        ey, ez, _, y_dot, z_dot, _ = self._errors(batch)
-        return {"position_error": np.hypot(ey, ez), "speed": np.hypot(y_dot, z_dot)}
+        distance, speed = self._distance_speed(batch)
+        return {"position_error": distance.copy(), "speed": speed.copy()}
+
+    def step_one(self, batch) -> tuple:
+        """:meth:`observe`, :meth:`reward`, :meth:`terminated` and :meth:`info` of a one-vehicle batch, on floats.
+
+        The same operations on Python floats (``sin``/``cos``/``exp`` from
+        :mod:`quad2d.envs.core`, bit-identical to NumPy's; ``hypot`` NumPy's
+        own), without the overhead of (1,) arrays: what the single env calls.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            A batch of one vehicle.
+
+        Returns
+        -------
+        observation : ndarray, shape (7,), float32
+        reward : float
+        terminated : bool
+        info : dict of float
+        """
+        y, z, phi, y_dot, z_dot, phi_dot = batch.x1
+        sin_phi, cos_phi = _fsin(phi), _fcos(phi)
+        ey, ez = y - self._target[0], z - self._target[1]
+        sp, sv, sr = OBS_SCALES["position"], OBS_SCALES["velocity"], OBS_SCALES["rate"]
+        lim = OBS_LIMIT
+        obs = np.array([_fclip(v, -lim, lim) for v in (ey / sp, ez / sp, y_dot / sv, z_dot / sv, sin_phi, cos_phi,
+                                                        phi_dot / sr)], dtype=np.float32)
+        distance, speed = float(np.hypot(ey, ez)), float(np.hypot(y_dot, z_dot))
+        w = REWARD_WEIGHTS
+        cost = distance / w["position"] + w["velocity"] * speed + w["rate"] * abs(phi_dot)
+        reward = 0.5 * (_fexp(-cost) + _fexp(-(distance / w["hold"])))
+        lowest = z - batch.nominal.l * abs(sin_phi)
+        terminated = lowest < 0.0 or abs(y - self._target[0]) > BOX["y"] or z - self._target[1] > BOX["z_above"]
+        return obs, reward, terminated, {"position_error": distance, "speed": speed}
 
     def draw(self, batch, k):
         """Marks for the frame: the target point, m."""

@@ -171,7 +171,7 @@ class RaceTask:
         """Observations, shape (N, 13), float32."""
         m = self._sync(batch)
         x = batch.state
-        c, s = np.cos(x[:, 2]), np.sin(x[:, 2])
+        s, c = batch.sin_cos() if hasattr(batch, "sin_cos") else (np.sin(x[:, 2]), np.cos(x[:, 2]))
         parts = []
         for ahead in (0, 1):
             posts = self._gates["posts"][(m["next"] + ahead) % self.track.n_gates]  # (N, 2, 2)
@@ -241,23 +241,6 @@ class RaceEnv(QuadEnv):
         super().__init__(RaceTask(track, laps, reward), params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)
 
-    def reset(self, *, seed=None, options=None):
-        """Start an episode (see :meth:`QuadEnv.reset`).
-
-        Parameters
-        ----------
-        seed : int, optional
-        options : dict, optional
-
-        Returns
-        -------
-        observation : ndarray, float32
-        info : dict
-        """
-        super().reset(seed=seed, options=options)
-        self.task.restart(self.batch, np.array([0]))
-        return self.task.observe(self.batch)[0], self._info()
-
 
 class RaceVectorEnv(QuadVectorEnv):
     """``quad2d/Race-v0`` for N vehicles at once (autoreset ``SAME_STEP``).
@@ -274,24 +257,3 @@ class RaceVectorEnv(QuadVectorEnv):
                  domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress"):
         super().__init__(RaceTask(track, laps, reward), num_envs, params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)
-
-    def _restart(self, index: np.ndarray) -> None:
-        super()._restart(index)
-        self.task.restart(self.batch, index)
-
-    def reset(self, *, seed=None, options=None):
-        """Start an episode in every sub-environment (see :meth:`QuadVectorEnv.reset`).
-
-        Parameters
-        ----------
-        seed : int or list of int, optional
-        options : dict, optional
-
-        Returns
-        -------
-        observations : ndarray, shape (N, 13), float32
-        infos : dict
-        """
-        super().reset(seed=seed, options=options)
-        self.task.restart(self.batch, np.arange(self.num_envs))
-        return self.task.observe(self.batch), self._infos(self.task.info(self.batch))
