@@ -28,10 +28,10 @@ ROOT = Path(quad2d.__file__).resolve().parents[1]  # the quad2d under test, for 
 HOVER, RACE = "quad2d/Hover-v0", "quad2d/Race-v0"
 
 
-def _parts(sizes=(7, 4, 2), **changes) -> dict:
-    """The members of a valid policy file, with some replaced."""
-    net = MLP(sizes)
-    parts = {"sizes": np.array(sizes), "theta": np.zeros(net.n_params), "squash": np.array(True),
+def _parts(widths=(7, 4, 2), **changes) -> dict:
+    """The members of a valid policy file (layer widths ``widths``), with some replaced."""
+    net = MLP(widths)
+    parts = {"sizes": np.array(widths), "theta": np.zeros(net.n_params), "squash": np.array(True),
              "log_std": np.zeros(0), "env_id": np.array(HOVER), "env_kwargs": np.array("{}"), "algo": np.array("es")}
     parts.update(changes)
     return parts
@@ -505,3 +505,25 @@ def test_fuzzed_policy_files_load_and_evaluate_or_are_refused(tmp_path_factory, 
     except ValueError:
         return
     assert report["episodes"] == 2
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: __import__("quad2d.learn.es", fromlist=["x"]).centred_ranks([3.0]), r"P >= 2"),
+    (lambda: MLP((7, 2.5, 2)), r"sizes\[1\] must be a whole number >= 1 \(a layer width\), got 2.5"),
+    (lambda: MLP((7, 4, 2), squash="no"), "squash must be True or False"),
+    (lambda: __import__("quad2d.learn.ppo", fromlist=["x"]).gae(np.zeros((2, 1)), np.zeros((2, 1)),
+                                                                  np.zeros((2, 1)), np.zeros((2, 1), bool), 1.5, 0.9),
+     r"gamma must be a number in \[0, 1\]"),
+    (lambda: __import__("quad2d.learn.reinforce", fromlist=["x"]).rewards_to_go(np.zeros((2, 1)),
+                                                                                 np.ones((2, 1), bool), -0.1),
+     r"gamma must be a number in \[0, 1\]"),
+    (lambda: __import__("quad2d.learn.adam", fromlist=["x"]).Adam(3, lr=float("nan")), "lr must be"),
+    (lambda: __import__("quad2d.learn.adam", fromlist=["x"]).Adam(3, b1=1.0), "b1 and b2 must be below 1"),
+    (lambda: __import__("quad2d.learn.curves", fromlist=["x"]).LapCurve(every=0), "every must be a whole number"),
+    (lambda: __import__("quad2d.learn.evaluate", fromlist=["x"]).ControllerPolicy(None), "controller must be"),
+    (lambda: __import__("quad2d.learn.evaluate", fromlist=["x"]).make_vec(HOVER, 2.0), "num_envs must be"),
+    (lambda: __import__("quad2d.learn.flights", fromlist=["x"]).fly(None, HOVER, seed=-3), "seed must be"),
+])
+def test_the_smaller_public_functions_check_their_numbers_too(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import check_fraction, positive_number, real_number, whole_number
+
 __all__ = ["Adam"]
 
 
@@ -36,7 +38,12 @@ class Adam:
     """
 
     def __init__(self, n: int, lr: float = 1e-3, b1: float = 0.9, b2: float = 0.999, eps: float = 1e-8):
-        self.lr, self.b1, self.b2, self.eps = float(lr), float(b1), float(b2), float(eps)
+        n = whole_number(n, "n", low=0)
+        self.lr = real_number(lr, "lr", low=0.0)
+        self.b1, self.b2 = check_fraction(b1, "b1"), check_fraction(b2, "b2")
+        if self.b1 == 1.0 or self.b2 == 1.0:
+            raise ValueError(f"b1 and b2 must be below 1 (the bias correction divides by 1 - b^t), got {b1}, {b2}")
+        self.eps = positive_number(eps, "eps", "")
         self.m = np.zeros(n)
         self.v = np.zeros(n)
         self.t = 0

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from .._checks import check_seed, whole_number
+from .._checks import check_fraction, check_seed, whole_number
 from .evaluate import evaluate, evaluate_race
 
 __all__ = ["SuccessCurve", "LapCurve", "CURVE_SEED"]
@@ -79,7 +79,8 @@ class SuccessCurve(_Curve):
     def __init__(self, env_id: str = "quad2d/Hover-v0", episodes: int = 200, every: int = 5, stop_at=None,
                  seed: int = CURVE_SEED, env_kwargs=None):
         super().__init__(episodes, every, seed, env_kwargs)
-        self.env_id, self.stop_at = env_id, stop_at
+        self.env_id = env_id
+        self.stop_at = None if stop_at is None else check_fraction(stop_at, "stop_at")
 
     def _measure(self, policy) -> dict:
         res = evaluate(policy, self.env_id, self.episodes, self.seed, self.env_kwargs)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import as_float_array
 from ._threads import one_blas_thread
 from ._validate import check_fields, check_training_memory, learner_args, mlp_params
 from .adam import Adam
@@ -90,7 +91,9 @@ def centred_ranks(x) -> np.ndarray:
     >>> centred_ranks([10.0, -3.0, 7.0])
     array([ 0.5, -0.5,  0. ])
     """
-    x = np.asarray(x, dtype=float)
+    x = as_float_array(x, "x")
+    if x.ndim != 1 or x.size < 2:
+        raise ValueError(f"x must have shape (P,) with P >= 2 (ranks need two members), got shape {x.shape}")
     ranks = np.empty(x.size)
     ranks[np.argsort(x, kind="stable")] = np.arange(x.size)
     return ranks / (x.size - 1) - 0.5

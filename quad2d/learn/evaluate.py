@@ -79,6 +79,8 @@ class ControllerPolicy:
     """
 
     def __init__(self, controller):
+        if not callable(controller):
+            raise ValueError(f"controller must be callable as u = controller(t, x), got {type(controller).__name__}")
         self.controller = controller
         self.env = None
 

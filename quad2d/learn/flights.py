@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import check_seed
+from .._checks import STATE_LABELS, as_vector, check_seed
 from ..simulate import Trajectory
 from .evaluate import ControllerPolicy, make_vec
 
@@ -45,7 +45,7 @@ def fly(policy, env_id: str = "quad2d/Race-v0", seed: int = 0, state=None, env_k
     envs = make_vec(env_id, 1, env_kwargs)
     if isinstance(policy, ControllerPolicy):
         policy.env = envs
-    options = None if state is None else {"state": np.asarray(state, dtype=float)[None]}
+    options = None if state is None else {"state": as_vector(state, 6, "state", STATE_LABELS)[None]}
     obs, _ = envs.reset(seed=seed, options=options)
     params = envs.batch.params
     xs, us = [envs.state[0]], []

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import positive_number, real_number
+
 __all__ = ["log_prob", "surrogate"]
 
 
@@ -67,6 +69,9 @@ def surrogate(net, theta, log_std, obs, act, old_logp, adv, clip=0.2, entropy_co
     info : dict
         ``clip_fraction`` and ``approx_kl``.
     """
+    if clip is not None:
+        clip = positive_number(clip, "clip", "")
+    entropy_coef = real_number(entropy_coef, "entropy_coef", low=0.0)
     mu, cache = net.forward(theta, obs, cache=True)
     logp = log_prob(act, mu, log_std)
     ratio = np.exp(logp - old_logp)

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import check_bool, show, whole_number
+
 __all__ = ["MLP"]
 
 
@@ -36,11 +38,10 @@ class MLP:
     """
 
     def __init__(self, sizes, squash: bool = True):
-        sizes = tuple(int(s) for s in sizes)
-        if len(sizes) < 2 or min(sizes) < 1:
-            raise ValueError(f"sizes must be at least two positive layer widths, got {sizes}")
-        self.sizes = sizes
-        self.squash = bool(squash)
+        if isinstance(sizes, (str, bytes)) or not hasattr(sizes, "__len__") or len(sizes) < 2:
+            raise ValueError(f"sizes must be at least two positive layer widths, got {show(sizes)}")
+        self.sizes = tuple(whole_number(s, f"sizes[{k}]", what=" (a layer width)") for k, s in enumerate(sizes))
+        self.squash = check_bool(squash, "squash")
         self.shapes = [(a, b) for a, b in zip(sizes[:-1], sizes[1:])]
         self.n_params = sum(a * b + b for a, b in self.shapes)
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import check_fraction
 from ._threads import one_blas_thread
 from ._validate import check_fields, check_training_memory, learner_args
 from .adam import Adam
@@ -114,6 +115,7 @@ def gae(rewards, values, next_values, dones, gamma: float, lam: float) -> np.nda
     -------
     ndarray, shape (T, N)
     """
+    gamma, lam = check_fraction(gamma, "gamma"), check_fraction(lam, "lam")
     adv = np.zeros_like(rewards)
     last = np.zeros(rewards.shape[1])
     for t in range(rewards.shape[0] - 1, -1, -1):

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import check_fraction
 from ._threads import one_blas_thread
 from ._validate import check_fields, check_training_memory, episode_steps, learner_args
 from .adam import Adam
@@ -82,6 +83,7 @@ def rewards_to_go(rewards, alive, gamma: float) -> np.ndarray:
     -------
     ndarray, shape (T, N)
     """
+    gamma = check_fraction(gamma, "gamma")
     G = np.zeros_like(rewards)
     nxt = np.zeros(rewards.shape[1])
     for t in range(rewards.shape[0] - 1, -1, -1):
