@@ -28,7 +28,7 @@ import zlib
 
 import numpy as np
 
-from .._checks import as_float_array, check_finite, positive_number, show, whole_number
+from .._checks import as_float_array, check_finite, format_bytes, positive_number, show, whole_number
 from .limits import (FILE_ENV_OPTIONS, MAX_FILE_BYTES, MAX_LAPS, MAX_LAYERS, MAX_PARAMS, MAX_STEPS, MAX_SUBSTEPS,
                      MAX_WIDTH)
 from .mlp import MLP
@@ -264,7 +264,8 @@ def _read_headers(zf: zipfile.ZipFile) -> dict:
         raise ValueError(f"members {names}, expected {sorted(_KEYS)}")
     total = sum(i.file_size for i in infos)
     if total > MAX_FILE_BYTES:
-        raise ValueError(f"its members hold {total} bytes, more than the limit of {MAX_FILE_BYTES}")
+        raise ValueError(f"its members hold {format_bytes(total)} uncompressed, more than the limit of "
+                         f"{format_bytes(MAX_FILE_BYTES)}")
     headers = {}
     for info in infos:
         with zf.open(info) as f:
