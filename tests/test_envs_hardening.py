@@ -338,3 +338,56 @@ def test_the_vector_envs_declare_their_autoreset_mode_and_frame_rate():
     assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
     assert envs.metadata["render_fps"] == round(1.0 / envs.unwrapped.batch.control_period)
     assert gym.make("quad2d/Hover-v0", substeps=4).metadata["render_fps"] == 25
+
+
+# -- the task interface and the published surface ------------------------------------------------------------
+
+def _memory_copy(task):
+    memory = getattr(task, "_memory", None)
+    return None if memory is None else {k: np.array(v, copy=True) for k, v in memory.items()}
+
+
+@pytest.mark.parametrize("env_id", quad2d.envs.ENV_IDS)
+def test_the_tasks_follow_the_task_interface_and_their_reads_change_nothing(env_id):
+    envs = _vec(env_id, 6, domain_randomisation=True, gusts=True).unwrapped
+    assert isinstance(envs.task, quad2d.envs.Task)
+    envs.reset(seed=4)
+    rng = np.random.default_rng(4)
+    for _ in range(30):
+        a = rng.uniform(-1.0, 1.0, (6, 2))
+        envs.step(a)
+    before = _memory_copy(envs.task)
+    first = [envs.task.observe(envs.batch), envs.task.reward(envs.batch, a), envs.task.terminated(envs.batch),
+             envs.task.info(envs.batch)]
+    again = [envs.task.observe(envs.batch), envs.task.reward(envs.batch, a), envs.task.terminated(envs.batch),
+             envs.task.info(envs.batch)]
+    after = _memory_copy(envs.task)
+    assert hashlib.sha256(repr(first).encode()).digest() == hashlib.sha256(repr(again).encode()).digest()
+    for x, y in zip(first[:3], again[:3]):
+        assert np.array_equal(x, y)
+    if before is not None:
+        assert before.keys() == after.keys() and all(np.array_equal(before[k], after[k]) for k in before)
+
+
+def test_an_object_that_is_not_a_task_is_refused():
+    with pytest.raises(ValueError, match="Task"):
+        quad2d.envs.QuadVectorEnv(object(), num_envs=2)
+
+
+def test_the_vector_env_publishes_what_a_learner_reads():
+    envs = _vec("quad2d/Hover-v0", 5, domain_randomisation=True, max_steps=7).unwrapped
+    envs.reset(seed=0)
+    for _ in range(10):
+        envs.step(np.zeros((5, 2)))
+    assert np.array_equal(envs.hover_action, envs.batch.hover_action)
+    assert envs.control_period == envs.batch.substeps * envs.batch.dt
+    assert np.array_equal(envs.elapsed_steps, np.full(5, 3))  # 10 steps of 7-step episodes
+    assert np.array_equal(envs.episode_time, 3 * envs.control_period * np.ones(5))
+    p = envs.batch.params
+    assert np.array_equal(envs.vehicle_params, np.column_stack([p.m, p.I, p.F_max, p.drag]))
+    single = gym.make("quad2d/Hover-v0", domain_randomisation=True).unwrapped
+    single.reset(seed=0)
+    single.step(np.zeros(2))
+    assert single.episode_time == single.control_period
+    assert np.array_equal(single.vehicle_params, [single.batch.params.m, single.batch.params.I,
+                                                  single.batch.params.F_max, single.batch.params.drag])

@@ -9,7 +9,7 @@ Each id has a single env (``gymnasium.make``) and a native vector env
 (``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``)
 that steps all N vehicles at once on the batched physics
 (:class:`quad2d.envs.core.QuadBatch`); the task-specific part (observation,
-reward, termination) is a small task object (:mod:`quad2d.envs.base`).
+reward, termination) is a small task object (:class:`quad2d.envs.task.Task`).
 
 Examples
 --------
@@ -29,8 +29,10 @@ from .base import DOMAIN_RANDOMISATION, GUSTS, QuadEnv, QuadVectorEnv
 from .core import ACTION_MODES, RATE_MAX, QuadBatch
 from .hover import HoverEnv, HoverTask, HoverVectorEnv
 from .race import RaceEnv, RaceTask, RaceVectorEnv
+from .task import Task
 
 __all__ = ["HoverEnv", "HoverVectorEnv", "HoverTask", "RaceEnv", "RaceVectorEnv", "RaceTask", "QuadEnv", "QuadVectorEnv", "QuadBatch",
+           "Task",
            "ACTION_MODES", "RATE_MAX", "DOMAIN_RANDOMISATION", "GUSTS", "ENV_IDS", "make", "make_vec"]
 
 #: The registered environment ids.

@@ -2,17 +2,13 @@
 
 Both are thin layers over :class:`quad2d.envs.core.QuadBatch` (the single
 env is its N = 1 case) and a *task*: the part that differs between
-environments (start states, observation, reward, termination).  A task is an
-object with
-
-* ``observation_space``: the Box of one observation;
-* ``sample_start(rng) -> ndarray (6,)``: a start state drawn from a NumPy
-  Generator (the same calls in the single and the vector env, so they draw alike);
-* ``observe(batch) -> ndarray (N, obs_dim) float32``;
-* ``reward(batch, action) -> ndarray (N,)``;
-* ``terminated(batch) -> ndarray (N,) of bool``;
-* ``info(batch) -> dict of (N,) arrays``;
-* ``draw(batch, k, frame)``, optional: draw the task's own marks on a frame.
+environments (start states, observation, reward, termination): an object of
+the interface :class:`quad2d.envs.task.Task` (``sample_start``, ``restart``,
+``advance``, ``observe``, ``reward``, ``terminated``, ``info``; only
+``advance`` and ``restart`` change the task's memory), with, optionally,
+``draw(batch, k)`` (the task's own marks on a frame) and ``step_one(batch)``
+(observe, reward, terminated and info of one vehicle on floats, the same
+numbers: the single env's fast path).
 
 Episodes are truncated after ``max_steps`` actions.  Domain randomisation
 draws each episode's mass, inertia, rotor limit and drag from
@@ -39,8 +35,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..params import Params
-from .core import QuadBatch, check_action, check_whole
+from .core import QuadBatch, _fcos, _fsin, check_action, check_whole
 from .render import draw_frame
+from .task import Task
 
 __all__ = ["QuadEnv", "QuadVectorEnv", "DOMAIN_RANDOMISATION", "randomisation_ranges", "GUSTS", "gust_ranges",
            "gust_force", "MAX_STEPS", "MAX_ENVS", "RESET_OPTIONS"]
@@ -132,13 +129,16 @@ def gust_ranges(gusts) -> np.ndarray | None:
     return table
 
 
-def _draw_gust(rng, ranges, nominal: Params) -> np.ndarray:
-    """One episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s) (one ``rng.random(4)`` call)."""
-    r = rng.random(4)
-    angle = 2.0 * np.pi * r[0]
-    size = (ranges[0, 0] + (ranges[0, 1] - ranges[0, 0]) * r[1]) * nominal.m * nominal.g
-    start, duration = ranges[1:, 0] + (ranges[1:, 1] - ranges[1:, 0]) * r[2:]
-    return np.array([size * np.cos(angle), size * np.sin(angle), start, duration])
+def _draw_gust(rng, ranges, nominal: Params) -> list:
+    """One episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s) (one ``rng.random(4)`` call).
+
+    On floats: the operations of the array formula, one number at a time.
+    """
+    r0, r1, r2, r3 = rng.random(4).tolist()
+    (s0, s1), (a0, a1), (b0, b1) = ranges.tolist()
+    angle = 2.0 * np.pi * r0
+    size = (s0 + (s1 - s0) * r1) * nominal.m * nominal.g
+    return [size * _fcos(angle), size * _fsin(angle), a0 + (a1 - a0) * r2, b0 + (b1 - b0) * r3]
 
 
 def _check_gusts(gust, shape: tuple) -> np.ndarray:
@@ -173,10 +173,12 @@ def gust_force(gust, t) -> np.ndarray:
     return d
 
 
-def _draw_vehicle(rng, ranges, nominal: Params) -> np.ndarray:
-    """One episode's ``m, I, F_max, drag`` from the ranges (one ``rng.random(4)`` call)."""
-    r = ranges[:, 0] + (ranges[:, 1] - ranges[:, 0]) * rng.random(4)
-    return np.array([nominal.m * r[0], nominal.I * r[1], nominal.F_max * r[2], r[3]])
+def _draw_vehicle(rng, ranges, nominal: Params) -> list:
+    """One episode's ``m, I, F_max, drag`` from the ranges (one ``rng.random(4)`` call), on floats."""
+    u = rng.random(4).tolist()
+    r = [lo + (hi - lo) * v for (lo, hi), v in zip(ranges.tolist(), u)]
+    assert nominal.F_max is not None  # checked by QuadBatch
+    return [nominal.m * r[0], nominal.I * r[1], nominal.F_max * r[2], r[3]]
 
 
 def _check_states(x0, shape: tuple, l: float) -> np.ndarray:
@@ -191,6 +193,12 @@ def _check_states(x0, shape: tuple, l: float) -> np.ndarray:
         raise ValueError("options['state'] must start every vehicle above the ground: z - l |sin(phi)| >= 0 "
                          f"(l = {l} m), got a lowest point at {float(np.min(lowest))!r} m")
     return arr
+
+
+def _check_task(task) -> None:
+    if not isinstance(task, Task):
+        raise ValueError(f"task must implement quad2d.envs.task.Task (sample_start, restart, advance, observe, "
+                         f"reward, terminated, info, observation_space), got {type(task).__name__}")
 
 
 def _check_options(options) -> dict:
@@ -252,6 +260,7 @@ class QuadEnv(gym.Env):
                  domain_randomisation=None, render_mode=None, gusts=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        _check_task(task)
         self.task = task
         self.batch = QuadBatch(1, Params.realistic() if params is None else params, action_mode, dt,
                                _check_whole(substeps, "substeps"))
@@ -272,6 +281,26 @@ class QuadEnv(gym.Env):
     def state(self) -> np.ndarray:
         """The vehicle's state ``[y, z, phi, y_dot, z_dot, phi_dot]``, shape (6,) (a copy)."""
         return self.batch.state[0]
+
+    @property
+    def hover_action(self) -> np.ndarray:
+        """The action that holds the nominal vehicle still and level, shape (2,) (see :class:`QuadBatch`)."""
+        return self.batch.hover_action
+
+    @property
+    def control_period(self) -> float:
+        """Time between actions, s."""
+        return self.batch.control_period
+
+    @property
+    def episode_time(self) -> float:
+        """Time since the episode's start, s (actions taken times the control period)."""
+        return self._elapsed * self.batch.control_period
+
+    @property
+    def vehicle_params(self) -> np.ndarray:
+        """The episode's ``m, I, F_max, drag`` (kg, kg m^2, N, N s/m), shape (4,) (a copy)."""
+        return self.batch.vehicle_params[0]
 
     def _info(self) -> dict:
         return {k: float(v[0]) for k, v in self.task.info(self.batch).items()}
@@ -303,10 +332,10 @@ class QuadEnv(gym.Env):
         if state is not None:
             x0 = state
         if self.ranges is not None:
-            self.batch.set_params([0], _draw_vehicle(self.np_random, self.ranges, self.batch.nominal)[None])
+            self.batch.set_params([0], np.array([_draw_vehicle(self.np_random, self.ranges, self.batch.nominal)]))
         self.gust = np.zeros(4)
         if self.gust_ranges is not None:
-            self.gust = _draw_gust(self.np_random, self.gust_ranges, self.batch.nominal)
+            self.gust = np.array(_draw_gust(self.np_random, self.gust_ranges, self.batch.nominal))
         if gust is not None:
             self.gust, self._gusty = gust, True
         self.batch.set_state(np.array([0]), x0[None])
@@ -317,10 +346,8 @@ class QuadEnv(gym.Env):
         return self.task.observe(self.batch)[0], self._info()
 
     def _restart_task(self) -> None:
-        """Let a task with memory (one with a ``restart`` method) forget the last episode."""
-        restart = getattr(self.task, "restart", None)
-        if restart is not None:
-            restart(self.batch, np.array([0]))
+        """Let the task forget the last episode."""
+        self.task.restart(self.batch, np.array([0]))
 
     def step(self, action):
         """Apply an action for one control period (Gymnasium's ``step``).
@@ -347,6 +374,7 @@ class QuadEnv(gym.Env):
         if self._gusty:
             self.batch.d = gust_force(self.gust[None], self._elapsed * self.batch.control_period)
         self.batch.advance(a)
+        self.task.advance(self.batch, a)
         self._elapsed += 1
         if self._step_one is not None:  # the task's float path: the same numbers, less overhead
             obs, reward, terminated, info = self._step_one(self.batch)
@@ -389,6 +417,16 @@ class QuadVectorEnv(VectorEnv):
 
     Attributes
     ----------
+    batch : QuadBatch
+        The N vehicles (its ``params``, ``u``, ``set_params`` are for evaluation code).
+    task : Task
+        The task.
+    max_steps : int
+        Actions per episode before truncation.
+    state : ndarray, shape (N, 6)
+        The present states (a copy).
+    hover_action, control_period, elapsed_steps, episode_time, vehicle_params
+        What a learner may read besides ``reset``/``step`` (properties).
     gust : ndarray, shape (N, 4)
         Each sub-environment's gust of its present episode (see :class:`QuadEnv`).
     final_states : ndarray, shape (N, 6)
@@ -402,6 +440,7 @@ class QuadVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError("the vector environments do not render; use the single env with render_mode='rgb_array'")
         self.num_envs = _check_whole(num_envs, "num_envs", 1, MAX_ENVS)
+        _check_task(task)
         self.task = task
         self.batch = QuadBatch(self.num_envs, Params.realistic() if params is None else params, action_mode, dt,
                                _check_whole(substeps, "substeps"))
@@ -424,6 +463,31 @@ class QuadVectorEnv(VectorEnv):
     def state(self) -> np.ndarray:
         """The states of the N vehicles, shape (N, 6) (a copy)."""
         return self.batch.state
+
+    @property
+    def hover_action(self) -> np.ndarray:
+        """The action that holds the nominal vehicle still and level, shape (2,) (see :class:`QuadBatch`)."""
+        return self.batch.hover_action
+
+    @property
+    def control_period(self) -> float:
+        """Time between actions, s."""
+        return self.batch.control_period
+
+    @property
+    def elapsed_steps(self) -> np.ndarray:
+        """Actions taken in each sub-environment's present episode, shape (N,) (a copy)."""
+        return self._elapsed.copy()
+
+    @property
+    def episode_time(self) -> np.ndarray:
+        """Time since each sub-environment's episode started, s, shape (N,)."""
+        return self._elapsed * self.batch.control_period
+
+    @property
+    def vehicle_params(self) -> np.ndarray:
+        """Each sub-environment's ``m, I, F_max, drag`` (kg, kg m^2, N, N s/m), shape (N, 4) (a copy)."""
+        return self.batch.vehicle_params
 
     def _seed(self, seed) -> None:
         n = self.num_envs
@@ -461,10 +525,8 @@ class QuadVectorEnv(VectorEnv):
         self._restart_task(index)
 
     def _restart_task(self, index: np.ndarray) -> None:
-        """Let a task with memory (one with a ``restart`` method) forget the episodes ``index`` ended."""
-        restart = getattr(self.task, "restart", None)
-        if restart is not None:
-            restart(self.batch, index)
+        """Let the task forget the episodes ``index`` ended."""
+        self.task.restart(self.batch, index)
 
     def reset(self, *, seed=None, options=None):
         """Start an episode in every sub-environment (Gymnasium's ``reset``).
@@ -533,6 +595,7 @@ class QuadVectorEnv(VectorEnv):
         if self._gusty:
             self.batch.d = gust_force(self.gust, self._elapsed * self.batch.control_period)
         self.batch.advance(a)
+        self.task.advance(self.batch, a)
         self._elapsed += 1
         obs = self.task.observe(self.batch)
         reward = self.task.reward(self.batch, a)

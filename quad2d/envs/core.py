@@ -335,6 +335,14 @@ class QuadBatch:
                 self._params = Params.per_vehicle(p, m=c[:, 0], I=c[:, 1], F_max=c[:, 2], drag=c[:, 3])
         return self._params
 
+    @property
+    def vehicle_params(self) -> np.ndarray:
+        """Each vehicle's ``m, I, F_max, drag`` (kg, kg m^2, N, N s/m), shape (N, 4) (a copy)."""
+        if self._columns is None:
+            p = self.nominal
+            return np.tile([p.m, p.I, p.F_max, p.drag], (self.n, 1))
+        return self._columns.copy()
+
     def set_params(self, index, values: np.ndarray) -> None:
         """Give the vehicles ``index`` their own ``m, I, F_max, drag`` (rows of ``values``).
 

@@ -125,6 +125,24 @@ class HoverTask:
         self._memo: tuple | None = None
         self._target = (float(self.target[0]), float(self.target[1]))
 
+    def restart(self, batch, index) -> None:
+        """Nothing to forget: Hover's observation and reward depend on the present state only.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+        index : ndarray of int
+        """
+
+    def advance(self, batch, action) -> None:
+        """Nothing to remember of a step (see :meth:`restart`).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+        action : ndarray, shape (N, 2)
+        """
+
     def sample_start(self, rng) -> np.ndarray:
         """A start state (6,), uniform between the ranges, drawn with one ``rng.random(6)`` call."""
         return self._start_centre + START_LOW + (START_HIGH - START_LOW) * rng.random(6)

@@ -88,10 +88,12 @@ def _track(track) -> Track:
 class RaceTask:
     """Start states, observation, reward and termination of Race (see the module docstring).
 
-    The task remembers, per vehicle, the gate due next, the gates passed and
-    the state at the last control step; it updates them once per step, the
-    first time the step's state is looked at, and :meth:`restart` clears them
-    for the vehicles whose episode starts again.
+    The task remembers, per vehicle, the gate due next, the gates passed, the
+    state and the action at the last control step; :meth:`advance` updates
+    them once per step (the first look at a new state does, if nothing called
+    it), :meth:`restart` clears them for the vehicles whose episode starts
+    again, and :meth:`observe`, :meth:`reward`, :meth:`terminated` and
+    :meth:`info` only read them (:class:`quad2d.envs.task.Task`).
 
     Parameters
     ----------
@@ -118,6 +120,7 @@ class RaceTask:
         self._start = np.array([*self.track.start, 0.0, 0.0, 0.0, 0.0])
         self._memory = None
         self._seen = None
+        self._rated = None
 
     def sample_start(self, rng) -> np.ndarray:
         """A start state (6,) near the track's start, drawn with one ``rng.random(6)`` call."""
@@ -136,10 +139,11 @@ class RaceTask:
             self._memory = {"next": np.zeros(n, dtype=int), "passed": np.zeros(n, dtype=int),
                             "crashed": np.zeros(n, dtype=bool), "prev": batch.state,
                             "progress": np.zeros(n), "distance": np.zeros(n), "new_passes": np.zeros(n, dtype=int),
-                            "new_crash": np.zeros(n, dtype=bool), "action": np.zeros((n, 2))}
+                            "new_crash": np.zeros(n, dtype=bool), "action": np.zeros((n, 2)),
+                            "rate": np.zeros(n)}
         m = self._memory
         state = batch.state
-        for key in ("next", "passed", "progress", "distance", "new_passes", "action"):
+        for key in ("next", "passed", "progress", "distance", "new_passes", "action", "rate"):
             m[key][index] = 0
         m["crashed"][index] = False
         m["new_crash"][index] = False
@@ -170,24 +174,61 @@ class RaceTask:
     def observe(self, batch, dtype=np.float32) -> np.ndarray:
         """Observations, shape (N, 13), float32."""
         m = self._sync(batch)
-        x = batch.state
+        x = m["prev"]  # the present states, (N, 6)
         s, c = batch.sin_cos() if hasattr(batch, "sin_cos") else (np.sin(x[:, 2]), np.cos(x[:, 2]))
-        parts = []
-        for ahead in (0, 1):
-            posts = self._gates["posts"][(m["next"] + ahead) % self.track.n_gates]  # (N, 2, 2)
-            rel = posts - x[:, None, :2]
-            body = np.stack([c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1],
-                             -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]], axis=-1)
-            parts.append(body.reshape(-1, 4) / OBS_SCALES["position"])
-        parts += [x[:, 3:5] / OBS_SCALES["velocity"], s[:, None], c[:, None], x[:, 5:6] / OBS_SCALES["rate"]]
-        return np.clip(np.concatenate(parts, axis=1), -OBS_LIMIT, OBS_LIMIT).astype(dtype)
+        n = x.shape[0]
+        ahead = np.empty((n, 2), dtype=int)
+        ahead[:, 0] = m["next"]
+        np.add(m["next"], 1, out=ahead[:, 1])
+        np.remainder(ahead[:, 1], self.track.n_gates, out=ahead[:, 1])
+        rel = self._gates["posts"][ahead]  # (N, 2 gates, 2 posts, 2)
+        rel -= x[:, None, None, :2]
+        obs = np.empty((n, 13))
+        body = obs[:, :8].reshape(n, 2, 2, 2)  # a view: gate, post, body axis
+        c3, s3 = c[:, None, None], s[:, None, None]
+        t = np.empty((n, 2, 2))
+        np.multiply(c3, rel[..., 0], out=body[..., 0])
+        np.multiply(s3, rel[..., 1], out=t)
+        body[..., 0] += t
+        np.multiply(-s3, rel[..., 0], out=body[..., 1])
+        np.multiply(c3, rel[..., 1], out=t)
+        body[..., 1] += t
+        obs[:, :8] /= OBS_SCALES["position"]
+        np.divide(x[:, 3:5], OBS_SCALES["velocity"], out=obs[:, 8:10])
+        obs[:, 10] = s
+        obs[:, 11] = c
+        np.divide(x[:, 5], OBS_SCALES["rate"], out=obs[:, 12])
+        np.clip(obs, -OBS_LIMIT, OBS_LIMIT, out=obs)
+        return obs.astype(dtype)
 
-    def reward(self, batch, action) -> np.ndarray:
-        """Rewards, shape (N,): progress (or distance) + pass bonus - crash penalty - action-rate penalty."""
+    def advance(self, batch, action) -> None:
+        """Take in the step the batch has just made with ``action``: the race rules, and the action's change.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            Advanced by one control period.
+        action : ndarray, shape (N, 2)
+            The action of that step.
+        """
         m = self._sync(batch)
         action = np.asarray(action, dtype=float)
-        rate = np.sum((action - m["action"]) ** 2, axis=1)
+        m["rate"] = np.sum((action - m["action"]) ** 2, axis=1)
         m["action"] = action.copy()
+        self._rated = batch.x
+
+    def reward(self, batch, action) -> np.ndarray:
+        """Rewards, shape (N,): progress (or distance) + pass bonus - crash penalty - action-rate penalty.
+
+        Reads the memory :meth:`advance` updated for this step (without a call
+        of :meth:`advance` for the present state, the action's change is taken
+        from the last remembered action, and nothing is remembered).
+        """
+        m = self._sync(batch)
+        if self._rated is batch.x:
+            rate = m["rate"]
+        else:
+            rate = np.sum((np.asarray(action, dtype=float) - m["action"]) ** 2, axis=1)
         shaping = m["progress"] if self.reward_kind == "progress" else -DISTANCE_WEIGHT * m["distance"]
         return shaping + PASS_BONUS * m["new_passes"] - CRASH_PENALTY * m["new_crash"] - RATE_WEIGHT * rate
 

@@ -1,0 +1,125 @@
+"""The task interface: what an environment asks of the part that differs between environments.
+
+An environment (:class:`quad2d.envs.base.QuadEnv`, :class:`~quad2d.envs.base.QuadVectorEnv`)
+is the batched physics (:class:`quad2d.envs.core.QuadBatch`) plus a *task*.  Per step the
+environment calls, in this order::
+
+    batch.advance(action)          # the physics
+    task.advance(batch, action)    # the task takes in the step (the only call that may change its memory)
+    task.observe(batch)            # then only reads
+    task.reward(batch, action)
+    task.terminated(batch)
+    task.info(batch)               # when an episode ends, and at reset
+    task.restart(batch, index)     # for the sub-environments whose episode starts again
+
+and at ``reset``, ``task.sample_start(rng)`` once per sub-environment, then ``restart``.
+:class:`quad2d.envs.hover.HoverTask` and :class:`quad2d.envs.race.RaceTask` implement it.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+__all__ = ["Task"]
+
+
+@runtime_checkable
+class Task(Protocol):
+    """Start states, observation, reward and termination of an environment, for N vehicles at once.
+
+    Attributes
+    ----------
+    observation_space : gymnasium.spaces.Box
+        The Box of one observation.
+    """
+
+    observation_space: object
+
+    def sample_start(self, rng: np.random.Generator) -> np.ndarray:
+        """A start state ``[y, z, phi, y_dot, z_dot, phi_dot]`` (6,) drawn from ``rng`` (the same calls each time).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+
+        Returns
+        -------
+        ndarray, shape (6,)
+        """
+        ...
+
+    def restart(self, batch, index: np.ndarray) -> None:
+        """Forget the past of the vehicles ``index``, whose episodes start from their present states.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+        index : ndarray of int
+        """
+        ...
+
+    def advance(self, batch, action: np.ndarray) -> None:
+        """Take in the step the batch has just made with ``action`` (N, 2): the only update of the task's memory.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+        action : ndarray, shape (N, 2)
+        """
+        ...
+
+    def observe(self, batch, dtype=np.float32) -> np.ndarray:
+        """Observations, shape (N, obs_dim) (reads only).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+        dtype : numpy dtype
+
+        Returns
+        -------
+        ndarray
+        """
+        ...
+
+    def reward(self, batch, action: np.ndarray) -> np.ndarray:
+        """Rewards of the last step, shape (N,) (reads only).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+        action : ndarray, shape (N, 2)
+
+        Returns
+        -------
+        ndarray
+        """
+        ...
+
+    def terminated(self, batch) -> np.ndarray:
+        """Whether each episode has ended by the task's rules, shape (N,) of bool (reads only).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+
+        Returns
+        -------
+        ndarray of bool
+        """
+        ...
+
+    def info(self, batch) -> dict:
+        """Per-vehicle diagnostics, a dict of (N,) arrays (reads only).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+
+        Returns
+        -------
+        dict
+        """
+        ...
