@@ -32,6 +32,7 @@ parts:
     numbered: false
     chapters:
       - file: book/appendix_benchmarks
+      - file: book/appendix_reproducibility
       - file: book/references
       - file: book/glossary
       - file: book/instructor_guide

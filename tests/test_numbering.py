@@ -18,7 +18,7 @@ import chapter_numbers  # noqa: E402
 @pytest.mark.parametrize(
     "docname, chapter",
     [("book/00_introduction", 0), ("book/09_trajectory_tracking", 9),
-     ("book/11_sensors", 11), ("book/appendix_benchmarks", "A"), ("index", None)],
+     ("book/11_sensors", 11), ("book/appendix_benchmarks", "A"), ("book/appendix_reproducibility", "B"), ("index", None)],
 )
 def test_chapter_of_a_document_is_its_file_number(docname, chapter):
     assert chapter_numbers.chapter_of(docname) == chapter

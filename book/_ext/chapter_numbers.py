@@ -7,7 +7,7 @@ introduction, the root page, no number at all).  With an unnumbered table of
 contents Sphinx numbers every figure and exercise in one run through the whole
 book ("Exercise 35").  After Sphinx has assigned those numbers, this rewrites
 each one as (chapter, position in the chapter): the chapter is the two digits
-that start the file name (0 for the introduction), "A" for an appendix, and the
+that start the file name (0 for the introduction), a letter for an appendix, and the
 position counts that kind of item (figure, exercise, table, code block) from 1
 in each chapter, in the order Sphinx found them (document order).
 Cross-references made with ``{ref}`` or ``{numref}`` show the same numbers.
@@ -18,16 +18,19 @@ from __future__ import annotations
 import re
 
 _CHAPTER = re.compile(r"(?:^|/)(\d+)_[^/]*$")
-_APPENDIX = re.compile(r"(?:^|/)appendix_[^/]*$")
+_APPENDIX = re.compile(r"(?:^|/)appendix_([^/]*)$")
+#: The appendices' letters, in the order of the table of contents (an appendix not listed is "A").
+APPENDIX_LETTERS = {"benchmarks": "A", "reproducibility": "B"}
 
 
 def chapter_of(docname: str):
-    """The chapter "number" of a document: 9 for ``book/09_x``, "A" for an appendix, else None."""
+    """The chapter "number" of a document: 9 for ``book/09_x``, a letter for an appendix, else None."""
     match = _CHAPTER.search(docname)
     if match:
         return int(match.group(1))
-    if _APPENDIX.search(docname):
-        return "A"
+    appendix = _APPENDIX.search(docname)
+    if appendix:
+        return APPENDIX_LETTERS.get(appendix.group(1), "A")
     return None
 
 
