@@ -10,7 +10,7 @@ through from left to right (its posts are its bottom and top bars), and one
 with ``angle = pi / 2`` a horizontal opening flown through upwards.
 
 A :class:`Track` is the gates in the order they must be passed, where the
-vehicle starts (at rest), its arena (the ground z = 0, walls ``y_min``,
+vehicle starts (at rest and level, its arm clear of every post), its arena (the ground z = 0, walls ``y_min``,
 ``y_max`` and a ceiling ``z_max``) and the posts' radius.  Make one with
 :func:`make_track` from a list, :func:`load_track` from a small JSON file, or
 take a built-in one with :func:`builtin_track` (:data:`BUILTIN`).
@@ -432,6 +432,15 @@ def make_track(gates, start, name: str = "custom", post_radius: float = DEFAULT_
         included, touch); a post is below the ground; the start is not above
         the ground or lies outside the arena, or a gate does; the level
         vehicle at the start touches a post.
+
+    Notes
+    -----
+    Two gates are tested against each other only if their bars' extents,
+    grown by the posts' radius, meet along several directions (a sorted
+    sweep), so a row of G well-spaced gates costs O(G log G), not the
+    G (G - 1) / 2 pair tests of trying every pair.  The slow case left is
+    long bars close together along every such direction (several families
+    of long parallel bars), up to about G^2 / 4 cheap interval tests.
 
     Examples
     --------
