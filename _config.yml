@@ -8,6 +8,7 @@ bibtex_bibfiles:
 only_build_toc_files: true
 exclude_patterns:
   - .venv
+  - .venv-peers
   - node_modules
   - _build
   - tests
