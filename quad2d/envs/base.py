@@ -3,7 +3,7 @@
 Both are thin layers over :class:`quad2d.envs.core.QuadBatch` (the single
 env is its N = 1 case) and a *task*: the part that differs between
 environments (start states, observation, reward, termination): an object of
-the interface :class:`quad2d.envs.task.Task` (``sample_start``, ``restart``,
+the interface :class:`quad2d.envs.task.Task` (``sample_starts``, ``restart``,
 ``advance``, ``observe``, ``reward``, ``terminated``, ``info``; only
 ``advance`` and ``restart`` change the task's memory), with, optionally,
 ``draw(batch, k)`` (the task's own marks on a frame) and ``step_one(batch)``
@@ -35,7 +35,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..params import Params
-from .core import QuadBatch, _fcos, _fsin, check_action, check_whole
+from .core import QuadBatch, check_action, check_whole
 from .render import draw_frame
 from .task import Task
 
@@ -129,16 +129,16 @@ def gust_ranges(gusts) -> np.ndarray | None:
     return table
 
 
-def _draw_gust(rng, ranges, nominal: Params) -> list:
-    """One episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s) (one ``rng.random(4)`` call).
-
-    On floats: the operations of the array formula, one number at a time.
-    """
-    r0, r1, r2, r3 = rng.random(4).tolist()
-    (s0, s1), (a0, a1), (b0, b1) = ranges.tolist()
-    angle = 2.0 * np.pi * r0
-    size = (s0 + (s1 - s0) * r1) * nominal.m * nominal.g
-    return [size * _fcos(angle), size * _fsin(angle), a0 + (a1 - a0) * r2, b0 + (b1 - b0) * r3]
+def _draw_gusts(rngs, ranges, nominal: Params) -> np.ndarray:
+    """Each episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s), shape (k, 4): one ``random(4)`` per generator."""
+    r = np.array([rng.random(4) for rng in rngs]).reshape(len(rngs), 4)
+    angle = 2.0 * np.pi * r[:, 0]
+    size = (ranges[0, 0] + (ranges[0, 1] - ranges[0, 0]) * r[:, 1]) * nominal.m * nominal.g
+    gusts = np.empty((len(rngs), 4))
+    np.multiply(size, np.cos(angle), out=gusts[:, 0])
+    np.multiply(size, np.sin(angle), out=gusts[:, 1])
+    gusts[:, 2:] = ranges[1:, 0] + (ranges[1:, 1] - ranges[1:, 0]) * r[:, 2:]
+    return gusts
 
 
 def _check_gusts(gust, shape: tuple) -> np.ndarray:
@@ -173,12 +173,25 @@ def gust_force(gust, t) -> np.ndarray:
     return d
 
 
-def _draw_vehicle(rng, ranges, nominal: Params) -> list:
-    """One episode's ``m, I, F_max, drag`` from the ranges (one ``rng.random(4)`` call), on floats."""
-    u = rng.random(4).tolist()
-    r = [lo + (hi - lo) * v for (lo, hi), v in zip(ranges.tolist(), u)]
-    assert nominal.F_max is not None  # checked by QuadBatch
-    return [nominal.m * r[0], nominal.I * r[1], nominal.F_max * r[2], r[3]]
+def _draw_vehicles(rngs, ranges, nominal: Params) -> np.ndarray:
+    """Each episode's ``m, I, F_max, drag`` from the ranges, shape (k, 4): one ``random(4)`` per generator."""
+    r = ranges[:, 0] + (ranges[:, 1] - ranges[:, 0]) * np.array([rng.random(4) for rng in rngs]).reshape(len(rngs), 4)
+    r[:, 0] *= nominal.m
+    r[:, 1] *= nominal.I
+    r[:, 2] *= nominal.F_max
+    return r
+
+
+def _draw_episodes(rngs, task, ranges, gust_ranges, nominal: Params) -> tuple:
+    """Starts (k, 6), vehicles (k, 4) or None, gusts (k, 4) for k episodes, one generator each.
+
+    Each generator draws in the same order, start, vehicle, gust, whether it is
+    a single env's or one of a vector env's: so they give the same episodes.
+    """
+    starts = task.sample_starts(rngs)
+    vehicles = None if ranges is None else _draw_vehicles(rngs, ranges, nominal)
+    gusts = np.zeros((len(rngs), 4)) if gust_ranges is None else _draw_gusts(rngs, gust_ranges, nominal)
+    return starts, vehicles, gusts
 
 
 def _check_states(x0, shape: tuple, l: float) -> np.ndarray:
@@ -197,7 +210,7 @@ def _check_states(x0, shape: tuple, l: float) -> np.ndarray:
 
 def _check_task(task) -> None:
     if not isinstance(task, Task):
-        raise ValueError(f"task must implement quad2d.envs.task.Task (sample_start, restart, advance, observe, "
+        raise ValueError(f"task must implement quad2d.envs.task.Task (sample_starts, restart, advance, observe, "
                          f"reward, terminated, info, observation_space), got {type(task).__name__}")
 
 
@@ -328,14 +341,13 @@ class QuadEnv(gym.Env):
         state = _check_states(options["state"], (6,), self.batch.nominal.l) if "state" in options else None
         gust = _check_gusts(options["gust"], (4,)) if "gust" in options else None
         super().reset(seed=_check_seed(seed))
-        x0 = self.task.sample_start(self.np_random)  # drawn all the same, so the draws after it do not move
-        if state is not None:
-            x0 = state
-        if self.ranges is not None:
-            self.batch.set_params([0], np.array([_draw_vehicle(self.np_random, self.ranges, self.batch.nominal)]))
-        self.gust = np.zeros(4)
-        if self.gust_ranges is not None:
-            self.gust = np.array(_draw_gust(self.np_random, self.gust_ranges, self.batch.nominal))
+        # The start is drawn all the same, so the draws after it do not move.
+        starts, vehicles, gusts = _draw_episodes([self.np_random], self.task, self.ranges, self.gust_ranges,
+                                                 self.batch.nominal)
+        x0 = starts[0] if state is None else state
+        if vehicles is not None:
+            self.batch.set_params([0], vehicles)
+        self.gust = gusts[0]
         if gust is not None:
             self.gust, self._gusty = gust, True
         self.batch.set_state(np.array([0]), x0[None])
@@ -505,18 +517,10 @@ class QuadVectorEnv(VectorEnv):
 
     def _restart(self, index: np.ndarray) -> None:
         """New episodes for the sub-environments ``index``, each from its own generator."""
-        starts = np.empty((len(index), 6))
-        vehicles = np.empty((len(index), 4)) if self.ranges is not None else None
-        gusts = np.zeros((len(index), 4))
         rngs = self._rngs
         assert rngs is not None  # seeded by reset
-        for j, i in enumerate(index):
-            rng = rngs[i]
-            starts[j] = self.task.sample_start(rng)
-            if vehicles is not None:
-                vehicles[j] = _draw_vehicle(rng, self.ranges, self.batch.nominal)
-            if self.gust_ranges is not None:
-                gusts[j] = _draw_gust(rng, self.gust_ranges, self.batch.nominal)
+        starts, vehicles, gusts = _draw_episodes([rngs[i] for i in index], self.task, self.ranges, self.gust_ranges,
+                                                 self.batch.nominal)
         if vehicles is not None:
             self.batch.set_params(index, vehicles)
         self.gust[index] = gusts

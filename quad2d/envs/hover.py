@@ -123,6 +123,7 @@ class HoverTask:
         self.observation_space = gym.spaces.Box(-high, high, (7,), np.float32)
         self._start_centre = np.array([self.target[0], self.target[1], 0, 0, 0, 0], dtype=float)
         self._memo: tuple | None = None
+        self._start_low = self._start_centre + START_LOW
         self._target = (float(self.target[0]), float(self.target[1]))
 
     def restart(self, batch, index) -> None:
@@ -145,7 +146,12 @@ class HoverTask:
 
     def sample_start(self, rng) -> np.ndarray:
         """A start state (6,), uniform between the ranges, drawn with one ``rng.random(6)`` call."""
-        return self._start_centre + START_LOW + (START_HIGH - START_LOW) * rng.random(6)
+        return self.sample_starts([rng])[0]
+
+    def sample_starts(self, rngs) -> np.ndarray:
+        """One start state from each generator, shape (k, 6) (one ``random(6)`` call each)."""
+        r = np.array([rng.random(6) for rng in rngs]).reshape(len(rngs), 6)
+        return self._start_low + (START_HIGH - START_LOW) * r
 
     def _errors(self, batch):
         y, z, phi, y_dot, z_dot, phi_dot = batch.x

@@ -114,6 +114,9 @@ class RaceTask:
         self.laps = int(laps)
         self.reward_kind = reward
         self._gates = self.track.arrays()
+        posts = self._gates["posts"]  # (G, 2 posts, 2)
+        self._post_y = [posts[:, k, 0].copy() for k in (0, 1)]
+        self._post_z = [posts[:, k, 1].copy() for k in (0, 1)]
         high = np.full(13, OBS_LIMIT, dtype=np.float32)
         high[10:12] = 1.0
         self.observation_space = gym.spaces.Box(-high, high, (13,), np.float32)
@@ -124,7 +127,12 @@ class RaceTask:
 
     def sample_start(self, rng) -> np.ndarray:
         """A start state (6,) near the track's start, drawn with one ``rng.random(6)`` call."""
-        return self._start + START_NOISE * (2.0 * rng.random(6) - 1.0)
+        return self.sample_starts([rng])[0]
+
+    def sample_starts(self, rngs) -> np.ndarray:
+        """One start state from each generator, shape (k, 6) (one ``random(6)`` call each)."""
+        r = np.array([rng.random(6) for rng in rngs]).reshape(len(rngs), 6)
+        return self._start + START_NOISE * (2.0 * r - 1.0)
 
     def restart(self, batch, index) -> None:
         """Forget the vehicles ``index``' past: their episode starts from their present state.
@@ -172,34 +180,37 @@ class RaceTask:
         return m
 
     def observe(self, batch, dtype=np.float32) -> np.ndarray:
-        """Observations, shape (N, 13), float32."""
+        """Observations, shape (N, 13), float32 (reads only)."""
         m = self._sync(batch)
         x = m["prev"]  # the present states, (N, 6)
         s, c = batch.sin_cos() if hasattr(batch, "sin_cos") else (np.sin(x[:, 2]), np.cos(x[:, 2]))
         n = x.shape[0]
-        ahead = np.empty((n, 2), dtype=int)
-        ahead[:, 0] = m["next"]
-        np.add(m["next"], 1, out=ahead[:, 1])
-        np.remainder(ahead[:, 1], self.track.n_gates, out=ahead[:, 1])
-        rel = self._gates["posts"][ahead]  # (N, 2 gates, 2 posts, 2)
-        rel -= x[:, None, None, :2]
-        obs = np.empty((n, 13))
-        body = obs[:, :8].reshape(n, 2, 2, 2)  # a view: gate, post, body axis
-        c3, s3 = c[:, None, None], s[:, None, None]
-        t = np.empty((n, 2, 2))
-        np.multiply(c3, rel[..., 0], out=body[..., 0])
-        np.multiply(s3, rel[..., 1], out=t)
-        body[..., 0] += t
-        np.multiply(-s3, rel[..., 0], out=body[..., 1])
-        np.multiply(c3, rel[..., 1], out=t)
-        body[..., 1] += t
-        obs[:, :8] /= OBS_SCALES["position"]
-        np.divide(x[:, 3:5], OBS_SCALES["velocity"], out=obs[:, 8:10])
-        obs[:, 10] = s
-        obs[:, 11] = c
-        np.divide(x[:, 5], OBS_SCALES["rate"], out=obs[:, 12])
+        y, z = np.ascontiguousarray(x[:, 0]), np.ascontiguousarray(x[:, 1])
+        neg_s = -s
+        obs = np.empty((13, n))  # built row by row, transposed at the end
+        t = np.empty(n)
+        for ahead in (0, 1):
+            gate = m["next"] if ahead == 0 else (m["next"] + 1) % self.track.n_gates
+            for post in (0, 1):
+                ry = self._post_y[post][gate]
+                ry -= y
+                rz = self._post_z[post][gate]
+                rz -= z
+                row = 4 * ahead + 2 * post
+                np.multiply(c, ry, out=obs[row])  # body-frame y: c ry + s rz
+                np.multiply(s, rz, out=t)
+                obs[row] += t
+                np.multiply(neg_s, ry, out=obs[row + 1])  # body-frame z: -s ry + c rz
+                np.multiply(c, rz, out=t)
+                obs[row + 1] += t
+        obs[:8] /= OBS_SCALES["position"]
+        np.divide(x[:, 3], OBS_SCALES["velocity"], out=obs[8])
+        np.divide(x[:, 4], OBS_SCALES["velocity"], out=obs[9])
+        obs[10] = s
+        obs[11] = c
+        np.divide(x[:, 5], OBS_SCALES["rate"], out=obs[12])
         np.clip(obs, -OBS_LIMIT, OBS_LIMIT, out=obs)
-        return obs.astype(dtype)
+        return obs.T.astype(dtype, order="C")
 
     def advance(self, batch, action) -> None:
         """Take in the step the batch has just made with ``action``: the race rules, and the action's change.

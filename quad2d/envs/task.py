@@ -12,7 +12,8 @@ environment calls, in this order::
     task.info(batch)               # when an episode ends, and at reset
     task.restart(batch, index)     # for the sub-environments whose episode starts again
 
-and at ``reset``, ``task.sample_start(rng)`` once per sub-environment, then ``restart``.
+and at ``reset``, ``task.sample_starts(rngs)`` with the generators of the sub-environments that
+start again (each draws the same numbers in a single env and in a vector env), then ``restart``.
 :class:`quad2d.envs.hover.HoverTask` and :class:`quad2d.envs.race.RaceTask` implement it.
 """
 
@@ -37,16 +38,19 @@ class Task(Protocol):
 
     observation_space: object
 
-    def sample_start(self, rng: np.random.Generator) -> np.ndarray:
-        """A start state ``[y, z, phi, y_dot, z_dot, phi_dot]`` (6,) drawn from ``rng`` (the same calls each time).
+    def sample_starts(self, rngs: list) -> np.ndarray:
+        """Start states ``[y, z, phi, y_dot, z_dot, phi_dot]``, one drawn from each generator, shape (k, 6).
+
+        Each generator gets the same calls whatever the others are, so a
+        vector env's sub-environment draws what a single env seeded alike does.
 
         Parameters
         ----------
-        rng : numpy.random.Generator
+        rngs : list of numpy.random.Generator
 
         Returns
         -------
-        ndarray, shape (6,)
+        ndarray, shape (k, 6)
         """
         ...
 
