@@ -10,6 +10,7 @@ The benchmarks, in order (each module also runs on its own):
 * ``bench_single.py``   one 1000-sample RK4 run against the source post's Euler loop;
 * ``bench_closed_loop.py`` a package controller in the loop against a bare lambda of the same law;
 * ``bench_race.py``     the race vector env's throughput and the racing baseline's solve time;
+* ``bench_tracks.py``   validating tracks of up to 10,000 gates;
 * ``bench_memory.py``   peak memory of a 1e5-vehicle batch (in subprocesses);
 * ``bench_explorer.py`` the explorer's Python-side update against matplotlib's to_jshtml;
 * ``bench_learn.py``    the Hover vector env against raw simulation, and learning to hover;
@@ -38,6 +39,7 @@ import bench_learn
 import bench_memory
 import bench_race
 import bench_single
+import bench_tracks
 import bench_site
 
 SUITE = (
@@ -45,6 +47,7 @@ SUITE = (
     ("one trajectory", bench_single.measure),
     ("closed loop", bench_closed_loop.measure),
     ("racing baseline", bench_race.measure),
+    ("tracks", bench_tracks.measure),
     ("memory", bench_memory.measure),
     ("explorer", bench_explorer.measure),
     ("learning", bench_learn.measure),
