@@ -208,7 +208,7 @@ def _vec(env_id="quad2d/Hover-v0", n=3, **kw):
 @pytest.mark.parametrize("kw, message", [
     ({"dt": float("nan")}, "dt must be"), ({"dt": -0.01}, "dt must be"), ({"dt": 0.0}, "dt must be"),
     ({"dt": 5.0}, "dt must be"), ({"dt": "0.01"}, "dt must be"),
-    ({"substeps": 10**6}, "substeps"), ({"max_steps": 10**9}, "max_steps"),
+    ({"substeps": 10**6}, "substeps"), ({"max_steps": 10**13}, "max_steps"), ({"max_steps": 0}, "max_steps"),
     ({"domain_randomisation": {"m": 1.0}}, "pair"), ({"gusts": {"size": 0.2}}, "pairs"),
 ])
 def test_bad_env_options_are_refused(env_id, kw, message):
@@ -391,3 +391,28 @@ def test_the_vector_env_publishes_what_a_learner_reads():
     assert single.episode_time == single.control_period
     assert np.array_equal(single.vehicle_params, [single.batch.params.m, single.batch.params.I,
                                                   single.batch.params.F_max, single.batch.params.drag])
+
+
+@pytest.mark.parametrize("env_id, steps", [("quad2d/Hover-v0", 250), ("quad2d/Race-v0", 500)])
+def test_the_registration_says_the_episode_length_and_the_envs_keep_it(env_id, steps):
+    module = quad2d.envs.hover if env_id.startswith("quad2d/Hover") else quad2d.envs.race
+    assert gym.spec(env_id).max_episode_steps == module.EPISODE_STEPS == steps
+    env = gym.make(env_id)
+    assert env.spec.max_episode_steps == steps and env.unwrapped.max_steps == steps
+    assert _vec(env_id).unwrapped.max_steps == steps
+    assert _vec(env_id, max_steps=40).unwrapped.max_steps == 40  # the env's own option wins
+    assert _vec(env_id, max_episode_steps=60).unwrapped.max_steps == 60
+
+
+def test_a_hovering_episode_is_truncated_at_the_registered_length_exactly():
+    env = gym.make("quad2d/Hover-v0")
+    env.reset(seed=0, options={"state": [TARGET_Y, TARGET_Z, 0.0, 0.0, 0.0, 0.0]})
+    hover = env.unwrapped.hover_action.astype(np.float32)
+    flags = [env.step(hover)[2:4] for _ in range(250)]
+    assert flags[:-1] == [(False, False)] * 249 and flags[-1] == (False, True)
+    short = gym.make("quad2d/Hover-v0", max_steps=30)
+    short.reset(seed=0, options={"state": [TARGET_Y, TARGET_Z, 0.0, 0.0, 0.0, 0.0]})
+    assert [short.step(hover)[3] for _ in range(30)] == [False] * 29 + [True]
+
+
+TARGET_Y = quad2d.envs.hover.TARGET[0]

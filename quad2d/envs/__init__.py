@@ -30,6 +30,7 @@ from .core import ACTION_MODES, RATE_MAX, QuadBatch
 from .hover import HoverEnv, HoverTask, HoverVectorEnv
 from .race import RaceEnv, RaceTask, RaceVectorEnv
 from .task import Task
+from . import hover as _hover, race as _race
 
 __all__ = ["HoverEnv", "HoverVectorEnv", "HoverTask", "RaceEnv", "RaceVectorEnv", "RaceTask", "QuadEnv", "QuadVectorEnv", "QuadBatch",
            "Task",
@@ -43,6 +44,7 @@ if "quad2d/Hover-v0" not in gym.registry:
         id="quad2d/Hover-v0",
         entry_point="quad2d.envs.hover:HoverEnv",
         vector_entry_point="quad2d.envs.hover:HoverVectorEnv",
+        max_episode_steps=_hover.EPISODE_STEPS,
     )
 
 if "quad2d/Race-v0" not in gym.registry:
@@ -50,6 +52,7 @@ if "quad2d/Race-v0" not in gym.registry:
         id="quad2d/Race-v0",
         entry_point="quad2d.envs.race:RaceEnv",
         vector_entry_point="quad2d.envs.race:RaceVectorEnv",
+        max_episode_steps=_race.EPISODE_STEPS,
     )
 
 

@@ -10,7 +10,12 @@ the interface :class:`quad2d.envs.task.Task` (``sample_starts``, ``restart``,
 (observe, reward, terminated and info of one vehicle on floats, the same
 numbers: the single env's fast path).
 
-Episodes are truncated after ``max_steps`` actions.  Domain randomisation
+Episodes are truncated after ``max_steps`` actions (the environment's own
+count; the registration's ``max_episode_steps`` is the same number, so
+``gymnasium.make`` adds a ``TimeLimit`` that agrees with it, and ``env.spec``
+says it: a longer episode needs both ``max_steps=`` and
+``max_episode_steps=``; ``gymnasium.make_vec`` passes ``max_episode_steps`` to
+the vector env, where an explicit ``max_steps`` wins).  Domain randomisation
 draws each episode's mass, inertia, rotor limit and drag from
 :data:`DOMAIN_RANDOMISATION` ranges (one more ``rng.random(4)`` call after the
 start state).  Gusts (``gusts=True`` or a dict of ranges) give each episode
@@ -43,7 +48,7 @@ __all__ = ["QuadEnv", "QuadVectorEnv", "DOMAIN_RANDOMISATION", "randomisation_ra
            "gust_force", "MAX_STEPS", "MAX_ENVS", "RESET_OPTIONS"]
 
 #: Largest episode length (actions) the environments accept.
-MAX_STEPS = 10_000_000
+MAX_STEPS = 10**12
 #: Largest number of sub-environments of a vector env.
 MAX_ENVS = 10_000_000
 #: The keys ``reset(options=...)`` accepts.
@@ -232,6 +237,13 @@ def _check_seed(seed):
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
         raise ValueError(f"seed must be None or a whole number >= 0, got {seed!r}")
     return None if seed is None else int(seed)
+
+
+def _episode_steps(max_steps, max_episode_steps, default: int):
+    """The episode length of a vector env: ``max_steps`` if given, else Gymnasium's ``max_episode_steps``, else default."""
+    if max_steps is not None:
+        return max_steps
+    return default if max_episode_steps is None else max_episode_steps
 
 
 def _check_whole(value, name: str, least: int = 1, most: int | None = None) -> int:

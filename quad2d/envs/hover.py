@@ -50,14 +50,16 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from .base import QuadEnv, QuadVectorEnv
+from .base import QuadEnv, QuadVectorEnv, _episode_steps
 from .core import _fclip, _fcos, _fexp, _fsin
 
-__all__ = ["HoverTask", "HoverEnv", "HoverVectorEnv", "TARGET", "OBS_SCALES", "REWARD_WEIGHTS", "BOX",
+__all__ = ["HoverTask", "HoverEnv", "HoverVectorEnv", "TARGET", "EPISODE_STEPS", "OBS_SCALES", "REWARD_WEIGHTS", "BOX",
            "SUCCESS_RADIUS", "SUCCESS_SPEED", "success"]
 
 #: Target position (y_t, z_t), m.
 TARGET = (0.0, 2.0)
+#: Actions per episode (5 s at 50 Hz): the default ``max_steps`` and the registration's ``max_episode_steps``.
+EPISODE_STEPS = 250
 #: Start offsets from the target state: (low, high) of y - y_t, z - z_t (m), phi (rad),
 #: y_dot, z_dot (m/s), phi_dot (rad/s).
 START_LOW = np.array([-1.5, -1.0, -0.5, -0.5, -0.5, -1.0])
@@ -280,7 +282,7 @@ class HoverEnv(QuadEnv):
         A gust per episode (see :data:`quad2d.envs.GUSTS`).
     """
 
-    def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
+    def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=EPISODE_STEPS,
                  domain_randomisation=None, render_mode=None, target=TARGET, gusts=None):
         super().__init__(HoverTask(target), params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)
@@ -295,9 +297,13 @@ class HoverVectorEnv(QuadVectorEnv):
         Number of sub-environments N.
     params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, target, gusts : see HoverEnv
         As for :class:`HoverEnv` (``render_mode`` must be None).
+    max_episode_steps : int, optional
+        The registration's episode length, which ``gymnasium.make_vec`` passes
+        (:data:`EPISODE_STEPS`); ``max_steps``, when given, wins.
     """
 
-    def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
-                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None):
+    def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=None,
+                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None, max_episode_steps=None):
+        max_steps = _episode_steps(max_steps, max_episode_steps, EPISODE_STEPS)
         super().__init__(HoverTask(target), num_envs, params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)

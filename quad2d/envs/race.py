@@ -54,11 +54,13 @@ import numpy as np
 
 from ..race.gates import race_step
 from ..race.tracks import Track, builtin_track
-from .base import QuadEnv, QuadVectorEnv
+from .base import QuadEnv, QuadVectorEnv, _episode_steps
 
-__all__ = ["RaceTask", "RaceEnv", "RaceVectorEnv", "PASS_BONUS", "CRASH_PENALTY", "RATE_WEIGHT", "DISTANCE_WEIGHT",
+__all__ = ["RaceTask", "RaceEnv", "RaceVectorEnv", "EPISODE_STEPS", "PASS_BONUS", "CRASH_PENALTY", "RATE_WEIGHT", "DISTANCE_WEIGHT",
            "REWARDS", "START_NOISE"]
 
+#: Actions per episode (10 s at 50 Hz): the default ``max_steps`` and the registration's ``max_episode_steps``.
+EPISODE_STEPS = 500
 #: Reward for each gate passed.
 PASS_BONUS = 10.0
 #: Penalty for a crash.
@@ -288,7 +290,7 @@ class RaceEnv(QuadEnv):
         The reward's shaping term (see :mod:`quad2d.envs.race`).
     """
 
-    def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=500,
+    def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=EPISODE_STEPS,
                  domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress"):
         super().__init__(RaceTask(track, laps, reward), params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)
@@ -303,9 +305,14 @@ class RaceVectorEnv(QuadVectorEnv):
         Number of sub-environments N.
     params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, track, laps, gusts, reward : see RaceEnv
         As for :class:`RaceEnv` (``render_mode`` must be None).
+    max_episode_steps : int, optional
+        The registration's episode length, which ``gymnasium.make_vec`` passes
+        (:data:`EPISODE_STEPS`); ``max_steps``, when given, wins.
     """
 
-    def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=500,
-                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress"):
+    def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=None,
+                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress",
+                 max_episode_steps=None):
+        max_steps = _episode_steps(max_steps, max_episode_steps, EPISODE_STEPS)
         super().__init__(RaceTask(track, laps, reward), num_envs, params, action_mode, dt, substeps, max_steps,
                          domain_randomisation, render_mode, gusts)
