@@ -416,3 +416,26 @@ def test_a_hovering_episode_is_truncated_at_the_registered_length_exactly():
 
 
 TARGET_Y = quad2d.envs.hover.TARGET[0]
+
+
+@pytest.mark.parametrize("track", ["loop", "reversal"])
+def test_the_envs_race_rules_are_race_step_bit_for_bit(track):
+    from quad2d.envs.race import _race_rules, _tips
+    from quad2d.race import builtin_track, race_step, rotor_tips
+
+    t = builtin_track(track)
+    g = t.arrays()
+    rng = np.random.default_rng(7)
+    n, l = 3000, Params.realistic().l
+    centres = g["center"][rng.integers(0, t.n_gates, n)]
+    x0 = np.column_stack([centres + rng.normal(0.0, 0.6, (n, 2)), rng.normal(0.0, 1.0, n), rng.normal(0.0, 3.0, (n, 3))])
+    x1 = x0 + np.column_stack([rng.normal(0.0, 0.3, (n, 2)), rng.normal(0.0, 0.5, n), np.zeros((n, 3))])
+    nxt = rng.integers(0, t.n_gates, n)
+    tips0 = _tips(x0, (np.sin(x0[:, 2]), np.cos(x0[:, 2])), l)
+    tips1 = _tips(x1, (np.sin(x1[:, 2]), np.cos(x1[:, 2])), l)
+    for ours, theirs in zip(tips0, rotor_tips(x0, l)):
+        assert np.array_equal(ours, theirs)
+    expected = race_step(t, x0, x1, l, nxt)
+    got = _race_rules(t, g, x0, x1, tips0, tips1, nxt)
+    assert all(np.array_equal(a, b) for a, b in zip(got, expected))
+    assert expected[1].any() and expected[2].any() and not expected[2].all()  # passes and crashes both occur

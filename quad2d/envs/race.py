@@ -52,7 +52,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from ..race.gates import race_step
+from ..race.gates import _crossings, _post_contacts
 from ..race.tracks import Track, builtin_track
 from .base import QuadEnv, QuadVectorEnv, _episode_steps
 
@@ -77,6 +77,46 @@ START_NOISE = np.array([0.2, 0.2, 0.1, 0.2, 0.2, 0.5])
 #: Scales of the observation: positions (m), velocity (m/s), body rate (rad/s); and its bound.
 OBS_SCALES = {"position": 5.0, "velocity": 5.0, "rate": 10.0}
 OBS_LIMIT = 10.0
+
+
+def _tips(x: np.ndarray, sin_cos: tuple, l: float) -> tuple:
+    """:func:`quad2d.race.rotor_tips` of states x (N, 6) whose ``sin(phi), cos(phi)`` are known."""
+    arm = np.empty((x.shape[0], 2))
+    arm[:, 0], arm[:, 1] = sin_cos[1], sin_cos[0]
+    arm *= l
+    c = x[:, 0:2]
+    return c + arm, c - arm
+
+
+def _race_rules(track: Track, g: dict, x0, x1, tips0, tips1, next_gate) -> tuple:
+    """:func:`quad2d.race.race_step` on checked arrays, with the gate arrays and rotor tips already at hand.
+
+    The same operations on the same numbers (a test compares the two bit for
+    bit), without re-checking the track and the states and rebuilding the
+    gate arrays and the tips every control step.
+    """
+    n = x0.shape[0]
+    forward, _, s = _crossings(g, x0[:, :2], x1[:, :2])
+    contact = _post_contacts(g, tips0, tips1, track.post_radius).any(axis=1)
+    nxt = next_gate.astype(int).copy()
+    passed = np.zeros(n, dtype=int)
+    since = np.full(n, -1.0)
+    rows = np.arange(n)
+    for _ in range(track.n_gates):
+        ok = forward[rows, nxt] & (s[rows, nxt] >= since) & ~contact
+        if not ok.any():
+            break
+        since = np.where(ok, s[rows, nxt], since)
+        passed += ok
+        nxt = np.where(ok, (nxt + 1) % track.n_gates, nxt)
+    y_min, y_max, z_max = track.arena
+    low = np.minimum(np.minimum(tips1[0][:, 1], tips1[1][:, 1]), x1[:, 1])
+    outside = (x1[:, 0] < y_min) | (x1[:, 0] > y_max) | (x1[:, 1] > z_max)
+    return nxt, passed, contact | (low < 0.0) | outside
+
+
+def _sin_cos(batch, x) -> tuple:
+    return batch.sin_cos() if hasattr(batch, "sin_cos") else (np.sin(x[:, 2]), np.cos(x[:, 2]))
 
 
 def _track(track) -> Track:
@@ -153,6 +193,10 @@ class RaceTask:
                             "rate": np.zeros(n)}
         m = self._memory
         state = batch.state
+        tips = _tips(state, _sin_cos(batch, state), batch.nominal.l)
+        if "tips" not in m:
+            m["tips"] = tips
+        m["tips"][0][index], m["tips"][1][index] = tips[0][index], tips[1][index]
         for key in ("next", "passed", "progress", "distance", "new_passes", "action", "rate"):
             m[key][index] = 0
         m["crashed"][index] = False
@@ -171,7 +215,9 @@ class RaceTask:
         centre = self._gates["center"][m["next"]]
         before = np.hypot(*(m["prev"][:, :2] - centre).T)
         after = np.hypot(*(x[:, :2] - centre).T)
-        nxt, passed, crashed = race_step(self.track, m["prev"], x, batch.nominal.l, m["next"])
+        tips = _tips(x, _sin_cos(batch, x), batch.nominal.l)
+        nxt, passed, crashed = _race_rules(self.track, self._gates, m["prev"], x, m["tips"], tips, m["next"])
+        m["tips"] = tips
         m["progress"] = before - after
         m["new_passes"] = passed
         m["new_crash"] = crashed & ~m["crashed"]
