@@ -61,6 +61,11 @@ def _single_us(env_id: str, steps: int, **kw) -> float:
 
 def _vector_rate(env_id: str, n: int, steps: int, policy: bool = False) -> float:
     """Env-steps per second of the native vector env with random actions (or a hover policy's)."""
+    return _vector_run(env_id, n, steps, policy)[0]
+
+
+def _vector_run(env_id: str, n: int, steps: int, policy: bool = False) -> tuple:
+    """Env-steps per second with random actions (or a hover policy's), and the policy's share of the time."""
     import gymnasium as gym
     import quad2d.envs  # noqa: F401
 
@@ -76,10 +81,17 @@ def _vector_rate(env_id: str, n: int, steps: int, policy: bool = False) -> float
         theta = net.init(rng, output=envs.unwrapped.batch.hover_action)
         act = lambda o: net.forward(theta, o)  # noqa: E731
     envs.step(actions[0])
-    t0 = time.perf_counter()
+    t0, in_policy = time.perf_counter(), 0.0
     for k in range(steps):
-        obs, *_ = envs.step(act(obs) if act is not None else actions[k % 8])
-    return n * steps / (time.perf_counter() - t0)
+        if act is not None:
+            t1 = time.perf_counter()
+            a = act(obs)
+            in_policy += time.perf_counter() - t1
+        else:
+            a = actions[k % 8]
+        obs, *_ = envs.step(a)
+    total = time.perf_counter() - t0
+    return n * steps / total, in_policy / total
 
 
 def _kernel_rate(n: int, steps: int) -> float:
@@ -128,12 +140,12 @@ def measure(quick: bool = False) -> list:
              ("hover_policy", "quad2d/Hover-v0", True, "a hover policy's forward pass (7-64-64-2 MLP)"),
              ("race_random", "quad2d/Race-v0", False, "random actions"))
     for key, env_id, policy, what in cases:
-        rate = _vector_rate(env_id, N, vector_steps, policy)
+        rate, policy_share = _vector_run(env_id, N, vector_steps, policy)
         rows.append(Result(
             id=f"env_vector_{key}_{N}", name=f"{env_id} native vector env, N = {N}, {what}",
             value=rate, unit="env-steps/s", target=Target("value", ">=", VECTOR_TARGETS[key]),
             ratio=rate / kernel, ratio_of="env rate / bare NumPy RK4 kernel rate (same N, 2 RK4 steps per action)",
-            details={"N": N, "steps": vector_steps, "kernel_rate": kernel},
+            details={"N": N, "steps": vector_steps, "kernel_rate": kernel, "policy_share_of_time": policy_share},
         ))
     return rows
 
