@@ -91,6 +91,10 @@ def check_action(action, shape: tuple) -> np.ndarray:
         )
     if arr.shape != shape:
         raise ValueError(f"action must have shape {shape}, got shape {arr.shape}")
+    if shape == (2,):  # one env: two floats are checked faster in Python (NaN fails the comparison too)
+        a0, a1 = arr.tolist()
+        if -1.0 <= a0 <= 1.0 and -1.0 <= a1 <= 1.0:
+            return np.array([a0, a1])
     arr = arr.astype(np.float64)
     if not (np.abs(arr) <= 1.0).all():  # one pass: NaN fails the comparison too
         if not np.all(np.isfinite(arr)):
@@ -509,6 +513,18 @@ class QuadBatch:
         else:
             F1, F2 = (a0 + 1.0) * half_F_max, (a1 + 1.0) * half_F_max
             u1, u2 = F1 + F2, F1 - F2
+
+        def f(q, w_y, w_z, neg_acc, acc):  # the field's accelerations (quad2d.dynamics._field) on floats
+            yd = neg_acc * _fsin(q)
+            zd = acc * _fcos(q) - g
+            if has_drag:
+                yd = yd - k * w_y
+                zd = zd - k * w_z
+            if dy is not None:
+                yd = yd + dy
+                zd = zd + dz
+            return yd, zd
+
         for _ in range(self.substeps):
             if rate:
                 u2 = _fclip(self.kd_phi * (rate_des - vp), neg_F_max, F_max)
@@ -523,26 +539,14 @@ class QuadBatch:
             pdd = l_over_I * u2
             if dy is not None:
                 pdd = pdd + dp
-
-            def f(q, w_y, w_z):
-                yd = neg_acc * _fsin(q)
-                zd = acc * _fcos(q) - g
-                if has_drag:
-                    yd = yd - k * w_y
-                    zd = zd - k * w_z
-                if dy is not None:
-                    yd = yd + dy
-                    zd = zd + dz
-                return yd, zd
-
             # The slopes a, b, c, e of rk4_step: [0:3] the stage's velocities, [3:5] its accelerations.
-            ay, az = f(p, vy, vz)
+            ay, az = f(p, vy, vz, neg_acc, acc)
             b0, b1, b2 = vy + h * ay, vz + h * az, vp + h * pdd
-            b3, b4 = f(p + h * vp, b0, b1)
+            b3, b4 = f(p + h * vp, b0, b1, neg_acc, acc)
             c0, c1, c2 = vy + h * b3, vz + h * b4, vp + h * pdd
-            c3, c4 = f(p + h * b2, c0, c1)
+            c3, c4 = f(p + h * b2, c0, c1, neg_acc, acc)
             e0, e1, e2 = vy + dt * c3, vz + dt * c4, vp + dt * pdd
-            e3, e4 = f(p + dt * c2, e0, e1)
+            e3, e4 = f(p + dt * c2, e0, e1, neg_acc, acc)
             y, z, p, vy, vz, vp = (y + s * (vy + 2.0 * (b0 + c0) + e0), z + s * (vz + 2.0 * (b1 + c1) + e1),
                                    p + s * (vp + 2.0 * (b2 + c2) + e2), vy + s * (ay + 2.0 * (b3 + c3) + e3),
                                    vz + s * (az + 2.0 * (b4 + c4) + e4), vp + s * (pdd + 2.0 * (pdd + pdd) + pdd))
