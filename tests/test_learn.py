@@ -517,3 +517,22 @@ def test_a_recorded_flight_that_hits_the_ground_is_a_crash():
     assert run.event == "crash" and run.z[-1] < 0.5 and run.t[-1] == pytest.approx(0.02 * (run.t.size - 1))
     hover_fall = fly(falling, "quad2d/Hover-v0", state=[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], env_kwargs={})
     assert hover_fall.event == "crash" and hover_fall.t[-1] < 1.0  # Hover reports no "crashed": its end says it
+
+
+def test_controller_policy_converts_thrusts_with_the_nominal_rotor_limit():
+    # Like for like with a learned policy: on randomised vehicles the controller knows only the nominal
+    # vehicle, so its thrusts become rotor fractions of the nominal limit, not of each vehicle's own.
+    p = Params.realistic()
+    asked = 0.4 * p.F_max  # N per rotor
+
+    def constant(t, x):
+        return np.tile([2.0 * asked, 0.0], (len(x), 1))
+
+    envs = make_vec("quad2d/Hover-v0", 64, {"domain_randomisation": True, "max_steps": 3})
+    envs.reset(seed=0)
+    policy = ControllerPolicy(constant)
+    policy.env = envs
+    own = envs.vehicle_params[:, 2]
+    assert np.ptp(own) > 0.1 * p.F_max  # the vehicles' own limits differ
+    action = policy.act(None)
+    assert np.array_equal(action, np.full((64, 2), 2.0 * asked / p.F_max - 1.0))

@@ -9,7 +9,10 @@
   :func:`~quad2d.learn.bptt.train_bptt`, backpropagation through the differentiable simulator;
   :func:`~quad2d.learn.train.train` trains any of them and saves the policy;
 * :func:`evaluate`: success rate over many unseen starts; :func:`evaluate_race`:
-  gates, crashes and lap times on ``quad2d/Race-v0``, nominal or perturbed.
+  gates, crashes and lap times on ``quad2d/Race-v0``, nominal or perturbed;
+* :mod:`quad2d.learn.stats`: the statistics of experiments over seeds (Wilson
+  intervals for rates, the IQM, stratified bootstrap confidence intervals,
+  learning curves with a band, the probability of improvement).
 
 The learners use the environments of :mod:`quad2d.envs` (which import
 gymnasium); ``import quad2d.learn`` itself needs NumPy only.
@@ -21,6 +24,8 @@ from .es import ESConfig, train_es
 from .evaluate import ControllerPolicy, evaluate, evaluate_race
 from .mlp import MLP
 from .policy import Policy, load_policy
+from .stats import Interval, aggregate_curves, bootstrap_ci, iqm, probability_of_improvement, wilson_interval
 
 __all__ = ["MLP", "Adam", "Policy", "load_policy", "ESConfig", "train_es", "evaluate", "evaluate_race",
-           "ControllerPolicy"]
+           "ControllerPolicy", "Interval", "aggregate_curves", "bootstrap_ci", "iqm", "probability_of_improvement",
+           "wilson_interval"]

@@ -68,7 +68,10 @@ class ControllerPolicy:
     """A quad2d controller (``u = ctrl(t, x)``) acting through a vector env's rotor actions.
 
     It reads the true states from the env and converts the thrusts it asks
-    for into rotor commands in [-1, 1] (``action_mode="rotors"`` only).  The
+    for into rotor commands in [-1, 1] (``action_mode="rotors"`` only) with the
+    nominal vehicle's rotor limit: on a perturbed vehicle (domain
+    randomisation) it knows no more than a learned policy does, so a rotor
+    whose own limit is lower gives less thrust than the controller asked for.  The
     time ``t`` it passes is that of the episodes started by the last reset
     (s; the episodes of an evaluation run in step).
 
@@ -92,12 +95,16 @@ class ControllerPolicy:
         obs : ndarray
             Ignored (the controller reads the states).
         """
-        batch = self.env.batch
+        envs = self.env
+        batch = envs.batch
         if batch.action_mode != "rotors":
             raise ValueError("ControllerPolicy needs action_mode='rotors'")
-        u = self.controller(float(np.max(self.env._elapsed)) * batch.control_period, batch.state)
+        u = self.controller(float(np.max(envs.episode_time)), envs.state)
         F = np.stack([0.5 * (u[:, 0] + u[:, 1]), 0.5 * (u[:, 0] - u[:, 1])], axis=-1)
-        return np.clip(2.0 * F / np.asarray(batch.params.F_max)[..., None] - 1.0, -1.0, 1.0)
+        # Like a learned policy, the controller knows only the nominal vehicle: it asks each rotor for a
+        # fraction of the nominal limit, whatever the vehicle's own limit is.
+        F_max = batch.nominal.F_max
+        return np.clip(2.0 * F / F_max - 1.0, -1.0, 1.0)
 
 
 #: What an evaluation seed is for, in messages.

@@ -191,9 +191,9 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
     actor = MLP((n_obs, *cfg.hidden, 2), squash=False)
     critic = MLP((n_obs, *cfg.hidden, 1), squash=False)
     theta = actor.init(rng, output_scale=0.01, output=envs.batch.hover_action)  # mean starts at hover
-    phi = critic.init(rng, output_scale=1.0)
+    theta_v = critic.init(rng, output_scale=1.0)
     log_std = np.full(2, cfg.init_log_std)
-    opt_pi, opt_v = Adam(theta.size + 2, lr=cfg.lr), Adam(phi.size, lr=cfg.lr_value)
+    opt_pi, opt_v = Adam(theta.size + 2, lr=cfg.lr), Adam(theta_v.size, lr=cfg.lr_value)
     obs, _ = envs.reset(seed=(TRAIN_SEED_BASE + rng.integers(0, 2**31, cfg.envs)).tolist())
     ep_return = np.zeros(cfg.envs)
     history, steps, clock = [], 0, TrainingClock()
@@ -209,7 +209,7 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
         for t in range(T):
             mu = actor.forward(theta, obs)
             a = mu + np.exp(log_std) * rng.standard_normal(mu.shape)
-            O[t], A[t], LP[t], V[t] = obs, a, log_prob(a, mu, log_std), critic.forward(phi, obs)[:, 0]
+            O[t], A[t], LP[t], V[t] = obs, a, log_prob(a, mu, log_std), critic.forward(theta_v, obs)[:, 0]
             obs, r, term, trunc, infos = envs.step(np.clip(a, -1.0, 1.0))
             ep_return += r
             done = term | trunc
@@ -218,7 +218,7 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
                 nxt = np.where(done[:, None], infos["final_obs"], obs)
                 finished.extend(ep_return[done].tolist())
                 ep_return[done] = 0.0
-            v1 = critic.forward(phi, nxt)[:, 0]
+            v1 = critic.forward(theta_v, nxt)[:, 0]
             R[t] = r + cfg.gamma * np.where(trunc, v1, 0.0)  # bootstrap a time-limit cut
             V1[t], D[t] = v1, done
         steps += T * N
@@ -241,8 +241,8 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
                 step = opt_pi.step(np.concatenate([theta, log_std]),
                                    _clip_norm(np.concatenate([g_theta, g_std]), cfg.max_grad))
                 theta, log_std = step[:-2], step[-2:]
-                _, g_phi = value_loss(critic, phi, O[j], ret[j])
-                phi = opt_v.step(phi, _clip_norm(g_phi, cfg.max_grad))
+                _, g_v = value_loss(critic, theta_v, O[j], ret[j])
+                theta_v = opt_v.step(theta_v, _clip_norm(g_v, cfg.max_grad))
         ratio = np.exp(log_prob(A, actor.forward(theta, O), log_std) - LP)  # updated over sampling policy
         mean_return = float(np.mean(finished)) if finished else float("nan")
         record = {"iteration": it + 1, "env_steps": steps, "seconds": clock.seconds,
