@@ -99,7 +99,7 @@ class ControllerPolicy:
         batch = envs.batch
         if batch.action_mode != "rotors":
             raise ValueError("ControllerPolicy needs action_mode='rotors'")
-        u = self.controller(float(np.max(envs.episode_time)), envs.state)
+        u = self.controller(float(np.max(envs.episode_time)), batch.state)
         F = np.stack([0.5 * (u[:, 0] + u[:, 1]), 0.5 * (u[:, 0] - u[:, 1])], axis=-1)
         # Like a learned policy, the controller knows only the nominal vehicle: it asks each rotor for a
         # fraction of the nominal limit, whatever the vehicle's own limit is.
