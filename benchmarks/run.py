@@ -13,6 +13,7 @@ The benchmarks, in order (each module also runs on its own):
 * ``bench_tracks.py``   validating tracks of up to 10,000 gates;
 * ``bench_memory.py``   peak memory of a 1e5-vehicle batch (in subprocesses);
 * ``bench_explorer.py`` the explorer's Python-side update against matplotlib's to_jshtml;
+* ``bench_envs.py``     the single and vector envs against CartPole, Pendulum and a bare NumPy RK4;
 * ``bench_learn.py``    the Hover vector env against raw simulation, and learning to hover;
 * ``bench_site.py``     the book's clean and cached build and its heaviest page
   (slow, last; skipped when ``QUAD2D_BENCH_SKIP_BUILD=1``).
@@ -34,6 +35,7 @@ from pathlib import Path
 import benchlib
 import bench_batch
 import bench_closed_loop
+import bench_envs
 import bench_explorer
 import bench_learn
 import bench_memory
@@ -50,6 +52,7 @@ SUITE = (
     ("tracks", bench_tracks.measure),
     ("memory", bench_memory.measure),
     ("explorer", bench_explorer.measure),
+    ("environments", bench_envs.measure),
     ("learning", bench_learn.measure),
     ("book build", bench_site.measure),  # slow: last
 )
