@@ -43,6 +43,7 @@ from .linearization import controllability_matrix, linearize
 from .lqi import LQI
 from .lqr import LQR, default_weights, riccati_residual
 from .metrics import position_error, rms, settling_time
+from .mpc import MPC
 
 __all__ = [
     "Controller",
@@ -56,6 +57,7 @@ __all__ = [
     "default_weights",
     "riccati_residual",
     "LQI",
+    "MPC",
     "FigureEight",
     "figure_eight",
     "flat_state_and_input",
