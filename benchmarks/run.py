@@ -48,6 +48,7 @@ SUITE = (
     ("batched RK4", bench_batch.measure),
     ("one trajectory", bench_single.measure),
     ("closed loop", bench_closed_loop.measure),
+    ("model predictive control", __import__("bench_mpc").measure),  # bench_mpc.py: MPC step vs 50 Hz
     ("racing baseline", bench_race.measure),
     ("tracks", bench_tracks.measure),
     ("memory", bench_memory.measure),

@@ -1,0 +1,99 @@
+"""Linear MPC in the loop: the time of one control step against the 20 ms budget of 50 Hz.
+
+Run from the repository root::
+
+    python benchmarks/bench_mpc.py
+    python benchmarks/bench_mpc.py --repeats 1 --horizons 10 20   # quicker
+
+:class:`quad2d.control.MPC` (rotors of at most m g each, ``|phi| <= 0.6`` rad,
+``z >= 0.5`` m, sample period 0.02 s) flies 6 s with RK4 from a start where
+LQR's command saturates (2 m to the side, 1 m low, tilted 0.4 rad), on a grid
+of 0.02 s, so every call of the controller is a QP solve.  Each call is timed
+with ``time.perf_counter``; the run is repeated and each step keeps its
+shortest time over the repeats (as :func:`benchlib.best_time` does for a whole
+run), which takes out the load of other processes, not the cost of a hard
+step.  For horizons of 10, 20 and 40 samples two rows: the median step, and
+the slowest step after the first (those are warm started from the previous
+solution); the first, cold, solve is in the details, with OSQP's iteration
+counts and the number of fallbacks.  Target: 20 ms, a 50 Hz loop.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import sys
+import time
+
+import numpy as np
+
+import quad2d
+from benchlib import Result, Target, standalone
+from quad2d.control import MPC
+
+BUDGET_MS = 20.0  # one sample of a 50 Hz loop
+HORIZONS = (10, 20, 40)
+START = np.array([-2.0, 1.0, -0.4, 0.0, 0.0, 0.0])
+TARGET = (0.0, 2.0)
+
+
+def step_times(horizon: int, repeats: int) -> tuple:
+    """Per-step times (s, the shortest over the repeats), OSQP iterations per step, and the last run's stats."""
+    params = quad2d.Params(F_max=quad2d.Params().weight)
+    t = np.linspace(0.0, 6.0, 301)
+    best = np.full(len(t), np.inf)
+    for _ in range(repeats):
+        ctrl = MPC(params, target=TARGET, horizon=horizon, dt=0.02, phi_max=0.6, z_min=0.5)
+        times, iterations = [], []
+
+        def policy(t, x):
+            before = ctrl.stats["iterations"]
+            t0 = time.perf_counter()
+            u = ctrl(t, x)
+            times.append(time.perf_counter() - t0)
+            iterations.append(ctrl.stats["iterations"] - before)
+            return u
+
+        gc.collect()
+        quad2d.simulate(START, policy, t, params, method="rk4")
+        best = np.minimum(best, times)
+    return best, np.array(iterations), ctrl.stats
+
+
+def measure(repeats: int = 3, horizons=HORIZONS) -> list:
+    rows = []
+    for N in horizons:
+        best, iterations, stats = step_times(N, repeats)
+        ms = 1e3 * best
+        details = {"horizon": N, "dt_s": 0.02, "steps": len(ms), "repeats": repeats,
+                   "first_step_ms": float(ms[0]), "max_ms_all_steps": float(ms.max()),
+                   "p95_ms": float(np.percentile(ms, 95)),
+                   "iterations_median": float(np.median(iterations)), "iterations_max": int(iterations.max()),
+                   "iterations_first": int(iterations[0]), "fallbacks": int(stats["fallbacks"]),
+                   "qp_variables": 8 * N + 6}
+        median, warm_max = float(np.median(ms)), float(ms[1:].max())
+        rows.append(Result(f"mpc_step_median_N{N}", f"MPC step (median), horizon {N}", median, "ms",
+                           Target("value", "<=", BUDGET_MS), ratio=median / BUDGET_MS,
+                           ratio_of="value / 20 ms budget", details=details))
+        rows.append(Result(f"mpc_step_max_N{N}", f"MPC step (slowest warm-started), horizon {N}", warm_max, "ms",
+                           Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
+                           ratio_of="value / 20 ms budget", details=details))
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3, help="closed-loop runs per horizon (each step's best kept)")
+    parser.add_argument("--horizons", type=int, nargs="+", default=list(HORIZONS), help="horizons to time")
+    args = parser.parse_args(argv)
+    rows = measure(args.repeats, args.horizons)
+    for r in rows[::2]:
+        d = r.details
+        print(f"N = {d['horizon']}: first (cold) step {d['first_step_ms']:.2f} ms, p95 {d['p95_ms']:.2f} ms; "
+              f"OSQP iterations median {d['iterations_median']:g}, max {d['iterations_max']}, "
+              f"first {d['iterations_first']}; fallbacks {d['fallbacks']}")
+    return standalone(rows)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
