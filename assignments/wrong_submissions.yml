@@ -43,14 +43,22 @@ ps3_control:
     replace: "K = B.T @ P"
     message: "K = R^-1 B^T P"
 ps4_learning:
-  - question: q1
-    find: "/ (2 * sigma * n)"
-    replace: "/ (sigma * n)"
-    message: "divide by 2 sigma n"
   - question: q2
-    find: "return run_cost(traj.x, traj.u).reshape(M, S).mean(axis=1)"
-    replace: "return run_cost(traj.x, traj.u).reshape(M, S).sum(axis=1)"
-    message: "take the mean cost over the starts"
+    find: "G += r * alive"
+    replace: "G += r"
+    message: "mask its later rewards"
+  - question: q3
+    find: "W = W + alpha"
+    replace: "W = W - alpha"
+    message: "step up the returns"
+  - question: q4
+    find: "centre = (k + z**2 / 2) / (n + z**2)\n    half = z / (n + z**2) * np.sqrt(k * (n - k) / n + z**2 / 4)"
+    replace: "centre = k / n\n    half = z * np.sqrt(centre * (1 - centre) / n)"
+    message: "not the Wilson score interval"
+  - question: q5
+    find: "self._phi = self.potential(obs)  # the potential of the episode's first state"
+    replace: "pass  # the potential is set once, in __init__"
+    message: "reset must store its potential"
 capstone_gate_course:
   - question: course
     find: "GATES[gate, 1], 0.0, 1.2, 0.0, 0.0]"
