@@ -342,3 +342,16 @@ def test_importing_the_controllers_does_not_load_the_solver():
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
                          env=dict(os.environ, PYTHONPATH=str(ROOT))).stdout
     assert out.split() == []
+
+
+def test_mpc_flies_the_hover_env_through_controller_policy():
+    pytest.importorskip("gymnasium")
+    from quad2d.envs import hover
+    from quad2d.learn import ControllerPolicy, evaluate
+
+    p = Params.realistic()  # the Hover env's nominal vehicle
+    ctrl = MPC(p, target=hover.TARGET, horizon=10, dt=0.02)  # the env's control period
+    report = evaluate(ControllerPolicy(ctrl), episodes=4, seed=0)
+    assert report["success_rate"] == 1.0 and report["crash_rate"] == 0.0
+    assert ctrl.stats["solves"] > 0 and ctrl.stats["solves"] % 4 == 0  # one solve per vehicle and step
+    assert ctrl.fallbacks == 0
