@@ -125,13 +125,17 @@ class MPC(Controller):
     a time before its last solve, or with a different batch shape, starts a new
     run (plans and warm starts forgotten); so does :meth:`reset`.
 
+    :meth:`command` solves and holds as a call does (it is the same law before
+    the rotor limits; the plan keeps the thrusts within them to OSQP's
+    tolerance, and a call clips what is left).
+
     A batch of states (shape (n, 6), n <= :data:`MAX_VEHICLES`) is solved one
     vehicle at a time with the same QP, each vehicle warm started from its own
     last solution and keeping its own plan.
 
-    When a solve does not give a solution (OSQP reports the QP infeasible, or
-    stops at its iteration limit, or returns a non-finite result), the
-    controller does not raise: it falls back to the next input of that
+    When a solve does not give a solution (OSQP reports the QP infeasible,
+    stops at its iteration limit, reports its answer inaccurate, or returns a
+    non-finite result), the controller does not raise: it falls back to the next input of that
     vehicle's last plan (the plan shifted by one sample) while one is left,
     else to discrete LQR ``u_hover - K_d dx``, which the rotor limits then clip
     like any other command.  :attr:`fallbacks` and :attr:`stats` count them.
