@@ -12,6 +12,7 @@ The benchmarks, in order (each module also runs on its own):
 * ``bench_race.py``     the race vector env's throughput and the racing baseline's solve time;
 * ``bench_tracks.py``   validating tracks of up to 10,000 gates;
 * ``bench_memory.py``   peak memory of a 1e5-vehicle batch (in subprocesses);
+* ``bench_mpc.py``      the MPC controller's time per control step against the 50 Hz budget;
 * ``bench_explorer.py`` the explorer's Python-side update against matplotlib's to_jshtml;
 * ``bench_envs.py``     the single and vector envs against CartPole, Pendulum and a bare NumPy RK4;
 * ``bench_learn.py``    the Hover vector env against raw simulation, and learning to hover;
@@ -39,6 +40,7 @@ import bench_envs
 import bench_explorer
 import bench_learn
 import bench_memory
+import bench_mpc
 import bench_race
 import bench_single
 import bench_tracks
@@ -48,7 +50,7 @@ SUITE = (
     ("batched RK4", bench_batch.measure),
     ("one trajectory", bench_single.measure),
     ("closed loop", bench_closed_loop.measure),
-    ("model predictive control", __import__("bench_mpc").measure),  # bench_mpc.py: MPC step vs 50 Hz
+    ("model predictive control", bench_mpc.measure),
     ("racing baseline", bench_race.measure),
     ("tracks", bench_tracks.measure),
     ("memory", bench_memory.measure),
