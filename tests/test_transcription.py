@@ -65,7 +65,8 @@ def test_the_rules_hold_between_the_nodes_on_a_finer_grid():
     # A second grid, 64 RK4 steps per interval, through simulate: the race rules see no contact either.
     x0, t, u = lap.replay_grid()
     fine_t = np.append((t[:-1, None] + np.diff(t)[:, None] * np.arange(8) / 8).ravel(), t[-1])
-    run = quad2d.simulate(x0, np.repeat(u[:-1], 8, axis=0).tolist() + [u[-1].tolist()], fine_t, P, method="rk4")
+    fine_u = np.vstack([np.repeat(u[:-1], 8, axis=0), u[-1:]])
+    run = quad2d.simulate(x0, fine_u, fine_t, P, method="rk4")
     log = follow(lap.track, run.t, run.x, P.l)
     assert log.finished[0] and log.lap_time[0] == pytest.approx(lap.lap_time, abs=1e-3)
 
