@@ -14,7 +14,7 @@ PORT   ?= 8000
 STUDENT := _build/student/html
 ASSIGNMENTS := _build/assignments
 
-.PHONY: help env vendor book serve test test-unit test-js bench clean book-student assignments pdf
+.PHONY: help env vendor book serve test test-unit test-js bench bench-peers clean book-student assignments pdf
 
 help:
 	@echo "make book    build the site into $(SITE) (creates .venv, installs pinned packages)"
@@ -23,6 +23,7 @@ help:
 	@echo "make test-unit  only the quick tests of quad2d and the notebook sources"
 	@echo "make test-js    only the unit tests of the player's JavaScript (node --test)"
 	@echo "make bench   run the benchmarks and print their table"
+	@echo "make bench-peers  SB3 and CleanRL-style PPO on the envs, beside quad2d's learners (own venv with torch, opt-in)"
 	@echo "make book-student  the student edition (no solutions) into $(STUDENT)"
 	@echo "make assignments   the problem sets' student notebooks and autograders into $(ASSIGNMENTS)"
 	@echo "make pdf     the whole book as one PDF, _build/pdf/book.pdf"
@@ -104,6 +105,14 @@ test-js:
 # (shown in the book's appendix). QUAD2D_BENCH_SKIP_BUILD=1 skips the book-build timing.
 bench: $(ENV_OK) $(VENDOR_OK)
 	$(BIN)/python benchmarks/run.py
+
+# Opt-in: Stable-Baselines3 on the environments, beside quad2d's own learners, in a venv of its own
+# (.venv-peers: torch, several GB); never part of make book or make test. Rows merged into results.json.
+bench-peers:
+	test -x .venv-peers/bin/python || $(PYTHON) -m venv .venv-peers
+	.venv-peers/bin/python -m pip install --quiet --disable-pip-version-check -r benchmarks/peers/requirements-peers.txt
+	.venv-peers/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	.venv-peers/bin/python benchmarks/bench_peers.py --merge
 
 clean:
 	rm -rf _build

@@ -33,6 +33,7 @@ parts:
     chapters:
       - file: book/appendix_benchmarks
       - file: book/appendix_reproducibility
+      - file: book/appendix_libraries
       - file: book/references
       - file: book/glossary
       - file: book/instructor_guide

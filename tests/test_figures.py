@@ -16,7 +16,7 @@ CHECKED = ["00_introduction", "01_free_body_diagram", "02_state_space", "03_eule
            "04_euler_accuracy", "05_many_quadcopters", "06_hovering", "07_feedback_pd", "08_lqr",
            "09_trajectory_tracking", "10_real_world", "11_sensors_delays", "12_learning_to_hover",
            "13_policy_gradients", "14_racing", "appendix_benchmarks",
-           "appendix_reproducibility"]
+           "appendix_reproducibility", "appendix_libraries"]
 PAGES = [SITE / f"{name}.html" for name in CHECKED if (SITE / f"{name}.html").exists()]
 
 site = pytest.mark.site  # needs the built site (make book)

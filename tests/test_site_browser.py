@@ -111,7 +111,7 @@ def test_site_has_the_chapters():
                  "04_euler_accuracy", "05_many_quadcopters", "06_hovering", "07_feedback_pd", "08_lqr",
                  "09_trajectory_tracking", "10_real_world", "11_sensors_delays", "12_learning_to_hover", "13_policy_gradients",
                  "14_racing",
-                 "appendix_benchmarks", "appendix_reproducibility"):
+                 "appendix_benchmarks", "appendix_reproducibility", "appendix_libraries"):
         assert slug in names
 
 

@@ -20,7 +20,7 @@ import re
 _CHAPTER = re.compile(r"(?:^|/)(\d+)_[^/]*$")
 _APPENDIX = re.compile(r"(?:^|/)appendix_([^/]*)$")
 #: The appendices' letters, in the order of the table of contents (an appendix not listed is "A").
-APPENDIX_LETTERS = {"benchmarks": "A", "reproducibility": "B"}
+APPENDIX_LETTERS = {"benchmarks": "A", "reproducibility": "B", "libraries": "C"}
 
 
 def chapter_of(docname: str):
