@@ -11,6 +11,7 @@ The benchmarks, in order (each module also runs on its own):
 * ``bench_closed_loop.py`` a package controller in the loop against a bare lambda of the same law;
 * ``bench_race.py``     the race vector env's throughput and the racing baseline's solve time;
 * ``bench_tracks.py``   validating tracks of up to 10,000 gates;
+* ``bench_transcription.py`` the time-optimal lap by direct transcription (CasADi, IPOPT);
 * ``bench_memory.py``   peak memory of a 1e5-vehicle batch (in subprocesses);
 * ``bench_mpc.py``      the MPC controller's time per control step against the 50 Hz budget;
 * ``bench_explorer.py`` the explorer's Python-side update against matplotlib's to_jshtml;
@@ -44,6 +45,7 @@ import bench_mpc
 import bench_race
 import bench_single
 import bench_tracks
+import bench_transcription
 import bench_site
 
 SUITE = (
@@ -53,6 +55,7 @@ SUITE = (
     ("model predictive control", bench_mpc.measure),
     ("racing baseline", bench_race.measure),
     ("tracks", bench_tracks.measure),
+    ("transcribed time-optimal lap", bench_transcription.measure),
     ("memory", bench_memory.measure),
     ("explorer", bench_explorer.measure),
     ("environments", bench_envs.measure),

@@ -38,7 +38,7 @@ PROJECT = PYPROJECT["project"]
 CONFIG = yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf-8"))
 CITATION = yaml.safe_load((ROOT / "CITATION.cff").read_text(encoding="utf-8"))
 RELEASE = ROOT / ".github" / "workflows" / "release.yml"
-EXTRAS = {"envs", "race", "learn", "widgets", "book"}
+EXTRAS = {"envs", "race", "mpc", "learn", "widgets", "book"}
 # Never in the wheel: the book, its tests and tools.
 NOT_IN_WHEEL = ("tests/", "book/", "benchmarks/", "assignments/", "tools/")
 # Not copied to the build's source tree: environments, caches and build output.
@@ -77,6 +77,8 @@ def _third_party(modules) -> set:
     for module in modules:
         if module in sys.stdlib_module_names or module in ("quad2d", "__future__"):
             continue
+        if any((ROOT / "benchmarks").rglob(f"{module}.py")):
+            continue  # the repository's own scripts (an appendix imports the peers adapter from there)
         assert module in provided, f"no installed distribution provides the module {module!r}"
         out |= {canonicalize_name(d) for d in provided[module]}
     return out
@@ -140,6 +142,7 @@ def test_core_needs_numpy_only_and_the_extras_cover_the_subpackages():
     needs = {
         "envs": _imports_of_package("envs"),
         "race": _imports_of_package("race"),
+        "mpc": _imports_of_package("control"),
         "learn": _imports_of_package("learn") | _imports_of_package("envs"),  # the learners train on the envs
         "widgets": _imports_of_package("widgets"),
         "book": _imports_of_notebooks(),

@@ -8,8 +8,11 @@ Modules, one job each:
   gate, touching a post, crashing (:func:`race_step`, :func:`follow`);
 * :mod:`~quad2d.race.path` - a flat-output path through the gates, continuous
   up to snap (:class:`GatePath`), a reference for the flatness tracker;
-* :mod:`~quad2d.race.optimal` - the model-based baseline: a near time-optimal
-  lap under the rotor limits (:func:`time_optimal`, SciPy);
+* :mod:`~quad2d.race.optimal` - the model-based baseline: the fastest lap among
+  smooth upright flat-output paths under the rotor limits (:func:`time_optimal`, SciPy);
+* :mod:`~quad2d.race.transcription` - the time-optimal lap of the full planar
+  model by direct transcription, inverted flight allowed
+  (:func:`time_optimal_transcribed`, CasADi and IPOPT);
 * :mod:`~quad2d.race.pipeline` - that lap flown closed loop by the flatness
   tracker, and the time-scaling margin it needs (:func:`fly_tracked`,
   :func:`required_margin`).
@@ -27,6 +30,7 @@ from .optimal import OptimalLap, flat_thrusts, time_optimal
 from .path import GatePath, hermite9
 from .pipeline import MarginResult, fly_tracked, mass_errors, required_margin, steady_pushes
 from .tracks import BUILTIN, DEFAULT_POST_RADIUS, Gate, Track, builtin_track, load_track, make_track
+from .transcription import SolveRun, TranscribedLap, time_optimal_transcribed
 
 __all__ = [
     "Gate",
@@ -47,6 +51,9 @@ __all__ = [
     "OptimalLap",
     "time_optimal",
     "flat_thrusts",
+    "time_optimal_transcribed",
+    "TranscribedLap",
+    "SolveRun",
     "steady_pushes",
     "mass_errors",
     "fly_tracked",
