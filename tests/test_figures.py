@@ -59,7 +59,7 @@ def test_figures_are_crisp_described_and_numbered(page):
         )
     if page.stem != "appendix_benchmarks":
         figures = re.findall(r"<figure\b", html)
-        captions = re.findall(r'<span class="caption-number">Figure \d+\.\d+', html)
+        captions = re.findall(r'<span class="caption-number">Figure (?:\d+|[A-Z])\.\d+', html)  # 14.2, C.1
         assert len(captions) == len(figures), page.stem
 
 

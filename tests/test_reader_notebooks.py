@@ -33,7 +33,7 @@ def _shown(value: str, spec: str) -> str:
     """A glued value (its text/plain repr) as myst-nb's {glue:text} shows it with a format spec."""
     try:
         number = ast.literal_eval(value)
-    except ValueError:  # nan, inf, or a bare string such as PPO
+    except (ValueError, SyntaxError):  # nan, inf, or a bare string such as PPO or 64 × 64
         if value in ("nan", "inf", "-inf"):
             number = float(value)
         else:
