@@ -39,7 +39,6 @@ are kept), as ``bench_learn.py --merge`` does.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 import warnings
@@ -205,16 +204,6 @@ def measure(sb3_steps: int = SB3_MAX_STEPS, routes=("dummy", "native")) -> list:
     return rows
 
 
-def merge(rows: list, path=benchlib.RESULTS_PATH) -> None:
-    """Put these rows into an existing results file, replacing rows with the same ids (as ``bench_learn.merge``)."""
-    doc = json.loads(Path(path).read_text())
-    ids = {r.id for r in rows}
-    kept = [b for b in doc["benchmarks"] if b["id"] not in ids]
-    doc["benchmarks"] = kept + [dict(r.to_json(), details=dict(r.details, measured=benchlib.now_iso())) for r in rows]
-    doc["all_ok"] = all(b["ok"] is not False for b in doc["benchmarks"])
-    benchlib.write_results(doc, Path(path))
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--merge", action="store_true",
@@ -226,6 +215,8 @@ def main(argv=None) -> int:
         parser.error("--sb3-steps must be a whole number >= 1")
     rows = measure(args.sb3_steps)
     if args.merge:
+        from bench_learn import merge  # the one way to merge rows into results.json
+
         merge(rows)
     return standalone(rows)
 
