@@ -91,13 +91,69 @@ def test_reader_notebook_has_no_myst_syntax(path):
     assert "\n".join(_markdown(nb)).count("\\tag{") >= n_labelled
 
 
+def _declares_long_cells(stem: str) -> bool:
+    """Whether a chapter declares its own, longer cell limit (metadata ``execution.timeout``):
+    the chapters whose training takes most of the build's time (chapter 14's racers)."""
+    source = ROOT / "book" / f"{stem}.ipynb"
+    if not source.exists():
+        return False
+    return "timeout" in json.loads(source.read_text(encoding="utf-8")).get("metadata", {}).get("execution", {})
+
+
+def _code_cells(nb: dict) -> list[str]:
+    return ["".join(c["source"]) if isinstance(c["source"], list) else c["source"]
+            for c in nb["cells"] if c["cell_type"] == "code"]
+
+
+@pytest.mark.parametrize("path", [p for p in READERS if (ROOT / "book" / p.name).exists()], ids=lambda p: p.stem)
+def test_reader_notebook_code_is_the_code_the_build_executed(path):
+    """The reader notebook's code is the chapter's, cell for cell, with only the glue import replaced by
+    a no-op: the build executed exactly this code top to bottom in a fresh kernel started where the
+    chapters live (jupyter-cache, failing on any error), so what runs there runs here."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("reader_notebooks", ROOT / "book" / "_ext" / "reader_notebooks.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    shim = module.GLUE_SHIM
+    source = _code_cells(json.loads((ROOT / "book" / path.name).read_text(encoding="utf-8")))
+    reader = _code_cells(json.loads(path.read_text(encoding="utf-8")))
+    assert len(reader) == len(source), f"{path.name}: {len(reader)} code cells, the chapter has {len(source)}"
+    for i, (ours, theirs) in enumerate(zip(reader, source)):
+        expected = re.sub(r"^from myst_nb import glue\s*$", shim, theirs, flags=re.M)
+        assert ours == expected, f"{path.name}: code cell {i} differs from the chapter's"
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "book").glob("*.ipynb")), ids=lambda p: p.stem)
+def test_glue_is_only_ever_called_for_its_effect(path):
+    """The reader notebooks replace ``glue`` by a function that returns None; that is harmless only
+    if no chapter uses what ``glue`` returns or passes it on (every call is a statement of its own)."""
+    for i, code in enumerate(_code_cells(json.loads(path.read_text(encoding="utf-8")))):
+        # IPython's magics (%pip) are not Python: each becomes a pass at its own indentation.
+        lines = [ln[: len(ln) - len(ln.lstrip())] + "pass" if ln.lstrip().startswith(("%", "!")) else ln
+                 for ln in code.splitlines()]
+        tree = ast.parse("\n".join(lines))
+        statements = {id(node.value) for node in ast.walk(tree) if isinstance(node, ast.Expr)}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "glue":
+                assert id(node) in statements, f"{path.name}: code cell {i} uses the value of glue(...) (line {node.lineno})"
+            if isinstance(node, ast.Name) and node.id == "glue" and not isinstance(node.ctx, ast.Load):
+                raise AssertionError(f"{path.name}: code cell {i} rebinds the name glue (line {node.lineno})")
+
+
 def test_reader_notebooks_run_top_to_bottom_in_a_fresh_kernel():
-    """All chapters, one after the other, each in a new kernel started where the chapters live."""
+    """The chapters, one after the other, each in a new kernel started where the chapters live: the
+    reader's route (the install cell, the glue shim, no Sphinx). A chapter that declares long cells
+    (its training is most of the build's time) is not executed a second time: its code is the code the
+    build executed (the test above), so running it again would repeat the build, not test the reader's route."""
     import nbformat
     from nbclient import NotebookClient
 
-    timings = {}
+    timings, skipped = {}, []
     for path in READERS:
+        if _declares_long_cells(path.stem):
+            skipped.append(path.stem)
+            continue
         nb = nbformat.reads(path.read_text(encoding="utf-8"), as_version=4)
         for cell in nb.cells:
             if cell.cell_type == "code":
@@ -106,4 +162,5 @@ def test_reader_notebooks_run_top_to_bottom_in_a_fresh_kernel():
         NotebookClient(nb, timeout=_cell_timeout(path.stem), kernel_name="python3",
                        resources={"metadata": {"path": str(ROOT / "book")}}).execute()
         timings[path.stem] = round(time.perf_counter() - start, 1)
-    print(f"reader notebooks executed in {sum(timings.values()):.0f} s: {timings}")
+    assert len(skipped) <= 1, f"only the racing chapter may skip the second execution, not {skipped}"
+    print(f"reader notebooks executed in {sum(timings.values()):.0f} s: {timings}; checked by their code only: {skipped}")
