@@ -16,6 +16,12 @@ step.  For horizons of 10, 20 and 40 samples two rows: the median step, and
 the slowest step after the first (those are warm started from the previous
 solution); the first, cold, solve is in the details, with OSQP's iteration
 counts and the number of fallbacks.  Target: 20 ms, a 50 Hz loop.
+
+Nonlinear MPC (:class:`quad2d.control.TrackingMPC`, CasADi and IPOPT, two RK4
+steps per sample in the transcription) is timed the same way following the
+figure eight (amplitude 1 m, period 6 s) from a start 1 m off it, with rotors
+of at most 0.7 m g each, so that the plan rides the limits: for horizons of
+10 and 20 samples, the median step and the slowest warm-started one.
 """
 
 from __future__ import annotations
@@ -29,10 +35,11 @@ import numpy as np
 
 import quad2d
 from benchlib import Result, Target, standalone
-from quad2d.control import MPC
+from quad2d.control import MPC, TrackingMPC, figure_eight
 
 BUDGET_MS = 20.0  # one sample of a 50 Hz loop
 HORIZONS = (10, 20, 40)
+NONLINEAR_HORIZONS = (10, 20)
 START = np.array([-2.0, 1.0, -0.4, 0.0, 0.0, 0.0])
 TARGET = (0.0, 2.0)
 
@@ -60,7 +67,32 @@ def step_times(horizon: int, repeats: int) -> tuple:
     return best, np.array(iterations), ctrl.stats
 
 
-def measure(repeats: int = 3, horizons=HORIZONS) -> list:
+def tracking_step_times(horizon: int, repeats: int) -> tuple:
+    """:func:`step_times` for the nonlinear tracking MPC: per-step times (s), IPOPT iterations, stats."""
+    params = quad2d.Params(F_max=0.7 * quad2d.Params().weight)
+    path = figure_eight(amplitude=1.0, period=6.0)
+    t = np.linspace(0.0, 6.0, 301)
+    best = np.full(len(t), np.inf)
+    for _ in range(repeats):
+        ctrl = TrackingMPC(params, reference=path, horizon=horizon, dt=0.02)
+        x0 = ctrl.reference_state(0.0) + np.array([1.0, -0.5, 0.0, 0.0, 0.0, 0.0])
+        times, iterations = [], []
+
+        def policy(t, x):
+            before = ctrl.stats["iterations"]
+            t0 = time.perf_counter()
+            u = ctrl(t, x)
+            times.append(time.perf_counter() - t0)
+            iterations.append(ctrl.stats["iterations"] - before)
+            return u
+
+        gc.collect()
+        quad2d.simulate(x0, policy, t, params, method="rk4")
+        best = np.minimum(best, times)
+    return best, np.array(iterations), ctrl.stats
+
+
+def measure(repeats: int = 3, horizons=HORIZONS, nonlinear_horizons=NONLINEAR_HORIZONS) -> list:
     rows = []
     for N in horizons:
         best, iterations, stats = step_times(N, repeats)
@@ -78,6 +110,21 @@ def measure(repeats: int = 3, horizons=HORIZONS) -> list:
         rows.append(Result(f"mpc_step_max_N{N}", f"MPC step (slowest warm-started), horizon {N}", warm_max, "ms",
                            Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
                            ratio_of="value / 20 ms budget", details=details))
+    for N in nonlinear_horizons:
+        best, iterations, stats = tracking_step_times(N, repeats)
+        ms = 1e3 * best
+        details = {"horizon": N, "dt_s": 0.02, "substeps": 2, "steps": len(ms), "repeats": repeats,
+                   "first_step_ms": float(ms[0]), "p95_ms": float(np.percentile(ms, 95)),
+                   "iterations_median": float(np.median(iterations)), "iterations_max": int(iterations.max()),
+                   "iterations_first": int(iterations[0]), "fallbacks": int(stats["fallbacks"]),
+                   "nlp_variables": 8 * N + 6, "solver": "IPOPT (CasADi)"}
+        median, warm_max = float(np.median(ms)), float(ms[1:].max())
+        rows.append(Result(f"nmpc_step_median_N{N}", f"Nonlinear MPC step (median), horizon {N}", median, "ms",
+                           Target("value", "<=", BUDGET_MS), ratio=median / BUDGET_MS,
+                           ratio_of="value / 20 ms budget", details=details))
+        rows.append(Result(f"nmpc_step_max_N{N}", f"Nonlinear MPC step (slowest warm-started), horizon {N}",
+                           warm_max, "ms", Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
+                           ratio_of="value / 20 ms budget", details=details))
     return rows
 
 
@@ -85,12 +132,15 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="closed-loop runs per horizon (each step's best kept)")
     parser.add_argument("--horizons", type=int, nargs="+", default=list(HORIZONS), help="horizons to time")
+    parser.add_argument("--nonlinear-horizons", type=int, nargs="*", default=list(NONLINEAR_HORIZONS),
+                        help="horizons of the nonlinear tracking MPC to time (none: skip it)")
     args = parser.parse_args(argv)
-    rows = measure(args.repeats, args.horizons)
+    rows = measure(args.repeats, args.horizons, args.nonlinear_horizons)
     for r in rows[::2]:
         d = r.details
-        print(f"N = {d['horizon']}: first (cold) step {d['first_step_ms']:.2f} ms, p95 {d['p95_ms']:.2f} ms; "
-              f"OSQP iterations median {d['iterations_median']:g}, max {d['iterations_max']}, "
+        kind = "nonlinear MPC" if "solver" in d else "MPC"
+        print(f"{kind}, N = {d['horizon']}: first (cold) step {d['first_step_ms']:.2f} ms, p95 {d['p95_ms']:.2f} ms; "
+              f"solver iterations median {d['iterations_median']:g}, max {d['iterations_max']}, "
               f"first {d['iterations_first']}; fallbacks {d['fallbacks']}")
     return standalone(rows)
 

@@ -44,6 +44,7 @@ from .lqi import LQI
 from .lqr import LQR, default_weights, riccati_residual
 from .metrics import position_error, rms, settling_time
 from .mpc import MPC
+from .nmpc import TrackingMPC
 
 __all__ = [
     "Controller",
@@ -58,6 +59,7 @@ __all__ = [
     "riccati_residual",
     "LQI",
     "MPC",
+    "TrackingMPC",
     "FigureEight",
     "figure_eight",
     "flat_state_and_input",

@@ -1,0 +1,410 @@
+"""Nonlinear model predictive control: tracking a path on the full planar model (CasADi and IPOPT).
+
+The linear :class:`~quad2d.control.MPC` plans on the hover linearisation, which
+is good near hover and wrong once the vehicle tilts far or moves fast.
+:class:`TrackingMPC` plans on the nonlinear model of :mod:`quad2d.dynamics`
+itself, to follow a reference path ``(y, z)(t)`` (the flat outputs of
+:mod:`~quad2d.control.flatness`):
+
+* the reference: at a solve at time ``t`` the path is sampled at
+  ``t + k dt``, ``k = 0..N``, and the flatness map
+  (:func:`~quad2d.control.flat_state_and_input`) gives the states ``x_ref[k]``
+  and inputs ``u_ref[k]`` that fly it exactly;
+* **multiple shooting**: the unknowns are the states ``X[0..N]`` and the rotor
+  thrusts ``F[0..N-1]`` (held over each sample period ``dt``); the dynamics
+  are equality constraints ``X[k+1] = Phi(X[k], F[k])``, with ``Phi``
+  ``substeps`` classical RK4 steps of ``dt / substeps`` (the rule of
+  :func:`quad2d.integrators.rk4_step`, drag included), and ``X[0]`` is the
+  measured state;
+* the rotor limits ``0 <= F_i <= F_max`` are bounds on the unknowns;
+* the cost is linear MPC's, about the reference instead of hover:
+
+      J = sum_{k=0}^{N-1} (e[k]^T Q_d e[k] + du[k]^T R_d du[k]) + e[N]^T P_d e[N],
+
+  with ``e[k] = X[k] - x_ref[k]``, ``du[k] = u[k] - u_ref[k]``
+  (``u = [F1 + F2, F1 - F2]``), ``Q_d = Q dt``, ``R_d = R dt`` and the terminal
+  weight ``P_d`` of the hover DARE (:class:`~quad2d.control.MPC`'s): near hover
+  the two controllers solve the same problem, which the tests use.
+
+The problem is a nonlinear program (NLP), built once as a CasADi function of
+the measured state and the reference samples and solved at every sample by
+IPOPT (interior point, exact second derivatives from CasADi's automatic
+differentiation), warm started from the last solution shifted by one
+sample. Why IPOPT rather than a real-time iteration (one SQP step per sample
+on a QP solver): it solves each NLP to convergence, so what the tests compare
+is the optimum of the stated problem, not an approximation whose quality
+depends on the sample rate; its time per sample is measured in ``make bench``
+against the 20 ms of a 50 Hz loop.
+
+When IPOPT does not return a solution (it stops at its iteration or time
+limit, reports the problem infeasible, or returns a non-finite result), the
+controller does not raise: it falls back to the next input of the last plan
+while one is left, else to the reference's feed-forward input (which the
+rotor limits clip like any other command); :attr:`TrackingMPC.stats` counts
+each case.
+
+CasADi is imported when a controller is made, so importing this module
+needs NumPy only.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .._checks import whole_number
+from .._checks import positive_number as positive
+from ..params import Params
+from ._base import Controller, wrap_angle
+from .flatness import _check_derivatives, _flat_map
+from .linearization import linearize
+from .lqr import _weight, default_weights
+from .mpc import _PERIOD_SLACK, discretize
+
+__all__ = ["TrackingMPC", "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
+
+#: Longest horizon accepted, samples (the NLP has 8 N + 6 unknowns).
+MAX_HORIZON = 200
+#: Most RK4 steps per sample period in the transcription.
+MAX_SUBSTEPS = 20
+
+#: IPOPT options used unless ``ipopt_options`` overrides them (see IPOPT's documentation).
+DEFAULT_IPOPT_OPTIONS = {
+    "print_level": 0,
+    "sb": "yes",
+    "tol": 1e-8,
+    "acceptable_tol": 1e-6,
+    "max_iter": 200,
+    "warm_start_init_point": "yes",
+    "mu_init": 1e-4,
+}
+
+#: IPOPT's return statuses that count as a solution.
+_SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+class TrackingMPC(Controller):
+    """Nonlinear MPC that tracks a reference path, with the rotor limits as hard bounds.
+
+    A stateful policy for :func:`quad2d.simulate`, held between its samples as
+    :class:`~quad2d.control.MPC` is: a call at time ``t`` re-solves from the
+    state it is given when ``t`` is at least one period ``dt`` after the last
+    solve, and otherwise returns that solve's input again (zero-order hold); a
+    call at an earlier time, or with another batch shape, starts a new run;
+    so does :meth:`reset`.  A batch of states (shape (n, 6), n <= 20) is
+    solved one vehicle at a time, each warm started from its own last plan.
+
+    Parameters
+    ----------
+    params : Params, optional
+        Physical parameters of the model (one vehicle); ``params.F_max`` gives
+        the rotor limits, N (None: none). Drag enters the model; the rotors'
+        lag does not.
+    reference : callable
+        The path: ``reference(t) -> (position, velocity, acceleration, jerk,
+        snap)``, each of shape (2,) (m, m/s, ..., m/s^4), as for
+        :class:`~quad2d.control.FlatnessTracker` (e.g.
+        :func:`~quad2d.control.figure_eight`).
+    Q : array_like, shape (6, 6) or (6,), optional
+        State weight (symmetric positive semi-definite), or its diagonal;
+        LQR's :func:`~quad2d.control.default_weights` by default.
+    R : array_like, shape (2, 2) or (2,), optional
+        Input weight (symmetric positive definite), or its diagonal.
+    horizon : int, optional
+        Number ``N`` of planned inputs, 1 to :data:`MAX_HORIZON`; default 20.
+    dt : float, optional
+        Sample period, s (> 0); default 0.02 s (50 Hz).
+    substeps : int, optional
+        RK4 steps per sample period in the model, 1 to :data:`MAX_SUBSTEPS`; default 2.
+    ipopt_options : dict, optional
+        IPOPT options overriding :data:`DEFAULT_IPOPT_OPTIONS` (e.g. ``{"max_iter": 20}``).
+
+    Attributes
+    ----------
+    horizon, substeps : int
+    dt : float
+        s.
+    Q, R : ndarray, shapes (6, 6), (2, 2)
+        The continuous-time weights (``Q_d = Q dt``, ``R_d = R dt``).
+    P_d : ndarray, shape (6, 6)
+        Terminal weight: the hover DARE's solution.
+    plan : ndarray, shape (N, 2) or (n, N, 2), or None
+        The inputs ``[u1, u2]`` (N) of each vehicle's last solved plan.
+    predicted : ndarray, shape (N + 1, 6) or (n, N + 1, 6), or None
+        The states that plan predicts.
+    stats : dict
+        Counts over the controller's life: ``"solves"``, ``"solved"``,
+        ``"fallbacks"`` (``"shifted"`` plus ``"feedforward"``), ``"iterations"``
+        (IPOPT's, summed), ``"status"`` (a count of each status IPOPT
+        returned) and ``"seconds"`` (a list: the wall time of each solve, s;
+        for benchmarks, never for a test).
+
+    Raises
+    ------
+    ValueError
+        On malformed parameters, a reference that is not a callable of the
+        flat outputs, weights that are not symmetric positive (semi-)definite,
+        a horizon or substeps out of range, a non-positive ``dt``, weights
+        whose DARE has no stabilising solution, or IPOPT options that are
+        not a dict.
+
+    Examples
+    --------
+    Following the figure eight from a start 10 cm off it:
+
+    >>> import numpy as np
+    >>> from quad2d import Params, simulate
+    >>> from quad2d.control import figure_eight
+    >>> p = Params(F_max=Params().weight)
+    >>> path = figure_eight(amplitude=1.0, period=6.0)
+    >>> mpc = TrackingMPC(p, reference=path, horizon=15)
+    >>> x0 = mpc.reference_state(0.0) + np.array([0.1, 0.0, 0, 0, 0, 0])
+    >>> traj = simulate(x0, mpc, np.linspace(0.0, 3.0, 151), p, method="rk4")
+    >>> bool(np.hypot(*(traj.x[-1, :2] - path(3.0)[0])) < 0.01), mpc.fallbacks
+    (True, 0)
+    """
+
+    #: Most vehicles one controller serves (one NLP per vehicle and sample).
+    MAX_VEHICLES = 20
+
+    def __init__(self, params: Params = Params(), reference=None, Q=None, R=None, horizon: int = 20,
+                 dt: float = 0.02, substeps: int = 2, ipopt_options: dict | None = None):
+        from scipy.linalg import solve_discrete_are
+
+        super().__init__(params)
+        if not callable(reference):
+            raise ValueError("reference must be a callable t -> (position, velocity, acceleration, jerk, snap), "
+                             f"e.g. figure_eight(); got {type(reference).__name__}")
+        self.reference = reference
+        self.horizon = whole_number(horizon, "horizon", low=1, high=MAX_HORIZON, what=" (samples)")
+        self.substeps = whole_number(substeps, "substeps", low=1, high=MAX_SUBSTEPS, what=" (RK4 steps per sample)")
+        self.dt = positive(dt, "dt", "s")
+        Q0, R0 = default_weights(params)
+        self.Q = Q0 if Q is None else _weight(Q, 6, "Q", definite=False)
+        self.R = R0 if R is None else _weight(R, 2, "R", definite=True)
+        options = dict(DEFAULT_IPOPT_OPTIONS)
+        if ipopt_options is not None:
+            if not isinstance(ipopt_options, dict):
+                raise ValueError(f"ipopt_options must be a dict of IPOPT options, got {type(ipopt_options).__name__}")
+            options.update(ipopt_options)
+        self.ipopt_options = options
+        A, B = linearize(params)
+        A_d, B_d = discretize(A, B, self.dt)
+        try:
+            self.P_d = solve_discrete_are(A_d, B_d, self.Q * self.dt, self.R * self.dt)
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise ValueError("the discrete Riccati equation has no stabilising solution for these weights: Q must "
+                             f"penalise every drifting direction of the hover model ({exc})") from exc
+        self.reference_state(0.0)  # fail early on a malformed reference
+        self._build()
+        self.stats: dict = {"solves": 0, "solved": 0, "fallbacks": 0, "shifted": 0, "feedforward": 0,
+                            "iterations": 0, "status": {}, "seconds": []}
+        self.reset()
+
+    # -- the reference -----------------------------------------------------------------------
+
+    def _samples(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The reference's states (N + 1, 6) and inputs (N + 1, 2) at ``t + k dt``, ``k = 0..N``."""
+        values = []
+        for k in range(self.horizon + 1):
+            tk = t + k * self.dt
+            v = _check_derivatives(self.reference(tk), f"reference({tk:g})")
+            if v[0].shape != (2,):
+                raise ValueError(f"reference(t) must give arrays of shape (2,) for one time t, got {v[0].shape}")
+            values.append(v)
+        stacked = [np.stack([v[j] for v in values]) for j in range(5)]
+        pos, vel, acc, jerk, snap = stacked
+        x, u = _flat_map(pos, vel, acc, jerk, snap, self.params)
+        x[:, 2] = np.unwrap(x[:, 2])  # one continuous angle along the horizon
+        return x, u
+
+    def reference_state(self, t) -> np.ndarray:
+        """The state that flies the reference exactly at time ``t``, shape (6,)."""
+        x, _ = self._samples_at(float(t))
+        return x
+
+    def feedforward(self, t) -> np.ndarray:
+        """The input ``[u1, u2]`` (N) that flies the reference exactly at time ``t``, shape (2,)."""
+        _, u = self._samples_at(float(t))
+        return u
+
+    def _samples_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        v = _check_derivatives(self.reference(t), f"reference({t:g})")
+        if v[0].shape != (2,):
+            raise ValueError(f"reference(t) must give arrays of shape (2,) for one time t, got {v[0].shape}")
+        return _flat_map(v[0], v[1], v[2], v[3], v[4], self.params)
+
+    # -- the NLP -----------------------------------------------------------------------------
+
+    def _build(self) -> None:
+        """The NLP as a CasADi function of (x0, x_ref, u_ref), and IPOPT on it."""
+        import casadi as ca
+
+        p, N, S = self.params, self.horizon, self.substeps
+        h = self.dt / S
+        x, F = ca.SX.sym("x", 6), ca.SX.sym("F", 2)
+
+        def field(s, u1, u2):
+            a, k = u1 / p.m, p.drag / p.m
+            return ca.vertcat(s[3], s[4], s[5], -a * ca.sin(s[2]) - k * s[3], a * ca.cos(s[2]) - p.g - k * s[4],
+                              (p.l / p.I) * u2)
+
+        u1, u2 = F[0] + F[1], F[0] - F[1]
+        s = x
+        for _ in range(S):  # classical RK4, as quad2d.integrators.rk4_step
+            a = field(s, u1, u2)
+            b = field(s + 0.5 * h * a, u1, u2)
+            c = field(s + 0.5 * h * b, u1, u2)
+            e = field(s + h * c, u1, u2)
+            s = s + (h / 6.0) * (a + 2.0 * (b + c) + e)
+        step = ca.Function("step", [x, F], [s])
+
+        X = ca.SX.sym("X", 6, N + 1)
+        U = ca.SX.sym("F", 2, N)
+        x0 = ca.SX.sym("x0", 6)
+        Xr = ca.SX.sym("Xr", 6, N + 1)
+        Ur = ca.SX.sym("Ur", 2, N)
+        Qd, Rd = ca.DM(self.Q), ca.DM(self.R)  # J / dt: the same minimiser, weights of order one
+        Pd = ca.DM(self.P_d / self.dt)
+        T = ca.DM([[1.0, 1.0], [1.0, -1.0]])
+        cost = ca.SX(0.0)
+        constraints = [X[:, 0] - x0]
+        for k in range(N):
+            e_k, du = X[:, k] - Xr[:, k], T @ U[:, k] - Ur[:, k]
+            cost += ca.dot(e_k, Qd @ e_k) + ca.dot(du, Rd @ du)
+            constraints.append(step(X[:, k], U[:, k]) - X[:, k + 1])
+        e_N = X[:, N] - Xr[:, N]
+        cost += ca.dot(e_N, Pd @ e_N)
+        w = ca.vertcat(ca.vec(X), ca.vec(U))
+        params = ca.vertcat(x0, ca.vec(Xr), ca.vec(Ur))
+        nlp = {"x": w, "p": params, "f": cost, "g": ca.vertcat(*constraints)}
+        solver_options: dict = {"ipopt": self.ipopt_options, "print_time": False}
+        self._solver = ca.nlpsol("tracking_mpc", "ipopt", nlp, solver_options)
+        self._nX = 6 * (N + 1)
+        F_max = p.F_max
+        low = np.concatenate([np.full(self._nX, -np.inf), np.zeros(2 * N) if F_max is not None
+                              else np.full(2 * N, -np.inf)])
+        high = np.concatenate([np.full(self._nX, np.inf), np.full(2 * N, np.inf if F_max is None else float(F_max))])
+        self._lbx, self._ubx = low, high
+        self._ng = 6 * (N + 1)
+
+    # -- running -----------------------------------------------------------------------------
+
+    @property
+    def fallbacks(self) -> int:
+        """How many solves fell back (shifted plan or feed-forward), over the controller's life."""
+        return int(self.stats["fallbacks"])
+
+    def reset(self) -> None:
+        """Forget plans, warm starts and the held input: the next call starts a new run."""
+        N = self.horizon
+        self._t_solve: float | None = None
+        self._shape: tuple | None = None
+        self._held = np.zeros((0, 2))
+        self._plans = np.zeros((0, N, 2))
+        self._states = np.zeros((0, N + 1, 6))
+        self._age = np.zeros(0, dtype=int)
+        self._warm: list = []
+
+    @property
+    def plan(self) -> np.ndarray | None:
+        """Inputs ``[u1, u2]`` (N) of each vehicle's last solved plan, shape (N, 2) or (n, N, 2)."""
+        if self._shape is None:
+            return None
+        return self._plans[0].copy() if self._shape == (6,) else self._plans.copy()
+
+    @property
+    def predicted(self) -> np.ndarray | None:
+        """States predicted by each vehicle's last plan, shape (N + 1, 6) or (n, N + 1, 6)."""
+        if self._shape is None:
+            return None
+        return self._states[0].copy() if self._shape == (6,) else self._states.copy()
+
+    def _command(self, t, x):
+        X = x.reshape(-1, 6)
+        n = len(X)
+        if n > self.MAX_VEHICLES:
+            raise ValueError(f"TrackingMPC solves one NLP per vehicle and serves at most {self.MAX_VEHICLES} "
+                             f"vehicles, got a batch of {n}")
+        new_run = self._t_solve is None or x.shape != self._shape or t < self._t_solve
+        if not new_run and t - self._t_solve < self.dt * (1.0 - _PERIOD_SLACK):
+            return self._held.reshape(x.shape[:-1] + (2,)).copy()
+        if new_run:
+            N = self.horizon
+            self._shape = x.shape
+            self._plans = np.zeros((n, N, 2))
+            self._states = np.zeros((n, N + 1, 6))
+            self._age = np.full(n, -1)
+            self._warm = [None] * n
+        x_ref, u_ref = self._samples(float(t))
+        held = np.empty((n, 2))
+        for i in range(n):
+            held[i] = self._solve_one(i, X[i], x_ref, u_ref)
+        self._t_solve = t
+        self._held = held
+        return held.reshape(x.shape[:-1] + (2,)).copy()
+
+    def _guess(self, i: int, x: np.ndarray, x_ref: np.ndarray, u_ref: np.ndarray) -> tuple:
+        """The initial point: the last solution one sample on, else the reference from the measured state."""
+        N = self.horizon
+        warm = self._warm[i]
+        if warm is not None:
+            w, lam_x, lam_g = warm
+            Xs = w[:self._nX].reshape(N + 1, 6)
+            Fs = w[self._nX:].reshape(N, 2)
+            Xs = np.vstack([Xs[1:], Xs[-1:]])
+            Fs = np.vstack([Fs[1:], Fs[-1:]])
+            Xs[0] = x
+            return np.concatenate([Xs.ravel(), Fs.ravel()]), lam_x, lam_g
+        Xs = x_ref.copy()
+        Xs[0] = x
+        Fs = 0.5 * np.stack([u_ref[:N, 0] + u_ref[:N, 1], u_ref[:N, 0] - u_ref[:N, 1]], axis=1)
+        if self.params.F_max is not None:
+            Fs = np.clip(Fs, 0.0, float(self.params.F_max))
+        return np.concatenate([Xs.ravel(), Fs.ravel()]), None, None
+
+    def _solve_one(self, i: int, x: np.ndarray, x_ref: np.ndarray, u_ref: np.ndarray) -> np.ndarray:
+        """Solve vehicle ``i``'s NLP from state ``x``; its first input, or the fallback's."""
+        N = self.horizon
+        x = x.copy()
+        x[2] = x_ref[0, 2] + float(wrap_angle(x[2] - x_ref[0, 2]))  # the turn nearest the reference's
+        w0, lam_x, lam_g = self._guess(i, x, x_ref, u_ref)
+        # column-major, as CasADi's vec of a 6 x (N + 1) and a 2 x N matrix
+        par = np.concatenate([x, x_ref.ravel(), u_ref[:N].ravel()])
+        args = {"x0": w0, "p": par, "lbx": self._lbx, "ubx": self._ubx, "lbg": 0.0, "ubg": 0.0}
+        if lam_x is not None:
+            args["lam_x0"], args["lam_g0"] = lam_x, lam_g
+        start = time.perf_counter()
+        result = self._solver(**args)
+        stats = self.stats
+        stats["seconds"].append(time.perf_counter() - start)
+        info = self._solver.stats()
+        status = str(info.get("return_status", "unknown"))
+        stats["solves"] += 1
+        stats["iterations"] += int(info.get("iter_count", 0))
+        stats["status"][status] = stats["status"].get(status, 0) + 1
+        w = np.array(result["x"], dtype=float).ravel()
+        if status in _SOLVED and np.all(np.isfinite(w)):
+            stats["solved"] += 1
+            self._warm[i] = (w, np.array(result["lam_x"], dtype=float).ravel(),
+                             np.array(result["lam_g"], dtype=float).ravel())
+            F = w[self._nX:].reshape(N, 2)
+            self._plans[i] = np.stack([F[:, 0] + F[:, 1], F[:, 0] - F[:, 1]], axis=1)
+            self._states[i] = w[:self._nX].reshape(N + 1, 6)
+            self._age[i] = 0
+            return self._plans[i, 0]
+        stats["fallbacks"] += 1
+        self._warm[i] = None
+        if 0 <= self._age[i] < N - 1:
+            stats["shifted"] += 1
+            self._age[i] += 1
+            return self._plans[i, self._age[i]]
+        stats["feedforward"] += 1
+        self._age[i] = -1
+        return u_ref[0].copy()
+
+    def __repr__(self) -> str:
+        return (f"TrackingMPC(horizon={self.horizon}, dt={self.dt:g}, substeps={self.substeps}, "
+                f"F_max={self.params.F_max})")
+
