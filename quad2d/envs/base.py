@@ -29,6 +29,22 @@ Seeding follows Gymnasium: ``reset(seed=s)`` of a single env, and
 (or ``seed[i]`` for a list), after which each draws from its own generator.
 So the vector env's sub-environment i gives exactly (bit for bit) the
 episodes of a single env seeded ``s + i`` fed the same actions.
+
+The real world's imperfections (:mod:`quad2d.envs.imperfections`): ``lag=``
+(rotor time constant), ``delay=`` (transport delay), ``sensor_noise=`` (noisy
+measurements; the observation is computed from an observed state),
+``observation="estimate"`` (a Kalman filter's estimate instead) and
+``reality=`` (a :class:`quad2d.reality.Vehicle` to fly), all off by default:
+then the physics and the episodes are exactly those above.  Their draws come
+after every other draw of an episode, from the same generator, so the vector
+env's sub-environment i still equals the single env seeded ``s + i``.  With
+``lag=``, ``delay=``, a vehicle with effects, or ``observation="estimate"``,
+the physics is :class:`quad2d.envs.realphysics.RealBatch` (an array path).
+With ``reality=`` the batch's parameters (``batch.nominal``, the
+domain-randomisation centre, the action's ``F_max`` and :attr:`hover_action`)
+are the vehicle's ``params``; ``params=`` stays the nominal model the Kalman
+filter knows.  ``domain_randomisation=`` with ``reality=`` randomises around
+the vehicle's params (factors on its m, I, F_max; drag drawn as usual).
 """
 
 from __future__ import annotations
@@ -40,7 +56,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..params import Params
-from .core import QuadBatch, check_action, check_whole
+from .core import QuadBatch, check_action, check_dt, check_whole
+from .imperfections import Imperfections, Sensing, delay_steps
+from .realphysics import RealBatch
 from .render import draw_frame
 from .task import Task
 
@@ -250,7 +268,65 @@ def _check_whole(value, name: str, least: int = 1, most: int | None = None) -> i
     return check_whole(value, name, least, most)
 
 
-class QuadEnv(gym.Env):
+def _make_batch(n: int, params, action_mode, dt, substeps, gap: Imperfections) -> QuadBatch:
+    """The physics of an env: the fast :class:`QuadBatch`, or a :class:`RealBatch` when imperfections need it."""
+    nominal = Params.realistic() if params is None else params
+    flown = gap.vehicle.params if gap.vehicle is not None else nominal
+    substeps = _check_whole(substeps, "substeps")
+    if not (gap.physics or gap.observation == "estimate"):
+        return QuadBatch(n, flown, action_mode, dt, substeps)
+    longest = 0 if gap.delay is None else delay_steps(gap.delay.high, check_dt(dt))
+    return RealBatch(n, flown, action_mode, dt, substeps, longest, gap.vehicle)
+
+
+def _imperfections(task, params, lag, delay, sensor_noise, observation, reality) -> Imperfections:
+    """The parsed options, with a check that the task can observe a state other than the true one."""
+    nominal = Params.realistic() if params is None else params
+    gap = Imperfections(lag, delay, sensor_noise, observation, reality, nominal)
+    if gap.noise is not None and not callable(getattr(task, "observe_state", None)):
+        raise ValueError(f"sensor noise needs a task with observe_state(batch, x) (the observation of given "
+                         f"states); {type(task).__name__} has none")
+    return gap
+
+
+class _Imperfect:
+    """What the single and the vector env share of the imperfections: per-episode draws, sensing, views."""
+
+    batch: QuadBatch
+    task: Task
+    gap: Imperfections
+    _sensing: Sensing | None
+
+    def _setup_imperfections(self, n: int, params) -> None:
+        self._lag, self._delay, self._scale = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._delay_steps = np.zeros(n, dtype=np.int64)
+        self._sensing = None
+        if self.gap.noise is not None:
+            assert self.gap.sensors is not None
+            self._sensing = Sensing(n, self.gap.sensors, self.gap.observation, self.batch.control_period,
+                                    Params.realistic() if params is None else params)
+
+    def _restart_imperfections(self, index, rngs) -> None:
+        """Draw the episodes' lag, delay, noise scale and gyro bias (after every other draw)."""
+        lag, delay, scale, bias = self.gap.draw(rngs)
+        steps = np.array([delay_steps(d, self.batch.dt) for d in delay.tolist()], dtype=np.int64)
+        self._lag[index], self._delay[index], self._scale[index] = lag, delay, scale
+        self._delay_steps[index] = steps
+        if isinstance(self.batch, RealBatch):
+            self.batch.restart(index, lag, steps)
+        if self._sensing is not None:
+            self._sensing.restart(index, scale, bias)
+
+    def _observe(self, index, rngs) -> np.ndarray:
+        """Observations of all N (those of ``index`` measured now, when the sensors are noisy)."""
+        if self._sensing is None:
+            return self.task.observe(self.batch)
+        command = self.batch.command if isinstance(self.batch, RealBatch) else None
+        self._sensing.sense(self.batch._X, rngs, index, command)
+        return self.task.observe_state(self.batch, self._sensing.observed)  # type: ignore[attr-defined]
+
+
+class QuadEnv(_Imperfect, gym.Env):
     """One vehicle and a task, as a Gymnasium environment (see the module docstring).
 
     Parameters
@@ -272,29 +348,51 @@ class QuadEnv(gym.Env):
     render_mode : {None, "rgb_array"}
     gusts : bool or dict, optional
         A gust per episode (see :func:`gust_ranges`).
+    lag : float or (float, float), optional
+        Rotor time constant, s, in [0, 0.2], or a range drawn per episode
+        (:mod:`quad2d.envs.imperfections`); None: instant rotors.
+    delay : float or (float, float), optional
+        Transport delay from action to rotors, s, in [0, 0.06] (rounded up to
+        whole physics steps), or a range; None: none.
+    sensor_noise : Sensors, float or (float, float), optional
+        Noisy sensors: a :class:`quad2d.Sensors`, or a scale in [0, 10] on
+        ``Sensors()``'s standard deviations (its mean gyro bias kept); the
+        observation is then computed from the observed state.  None: exact.
+    observation : {"state", "estimate"}
+        With noisy sensors: the observed state by finite differences, or a
+        Kalman filter's estimate.
+    reality : quad2d.reality.Vehicle, optional
+        The vehicle flown, with its effects, lag, delay and sensors (not
+        together with ``lag``, ``delay``, ``sensor_noise``).
 
     Attributes
     ----------
     gust : ndarray, shape (4,)
         The episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s); zeros: none.
+    gap : Imperfections
+        The parsed imperfection options.
+    episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state
+        The episode's drawn imperfections and what the sensors made of the state (properties).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
     def __init__(self, task, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
-                 domain_randomisation=None, render_mode=None, gusts=None):
+                 domain_randomisation=None, render_mode=None, gusts=None, lag=None, delay=None, sensor_noise=None,
+                 observation="state", reality=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         _check_task(task)
         self.task = task
-        self.batch = QuadBatch(1, Params.realistic() if params is None else params, action_mode, dt,
-                               _check_whole(substeps, "substeps"))
+        self.gap = _imperfections(task, params, lag, delay, sensor_noise, observation, reality)
+        self.batch = _make_batch(1, params, action_mode, dt, substeps, self.gap)
+        self._setup_imperfections(1, params)
         self.max_steps = _check_whole(max_steps, "max_steps", 1, MAX_STEPS)
         self.ranges = randomisation_ranges(domain_randomisation)
         self.gust_ranges = gust_ranges(gusts)
         self.gust = np.zeros(4)
         self._needs_reset = True
-        self._step_one = getattr(task, "step_one", None)
+        self._step_one = None if self.gap.active else getattr(task, "step_one", None)
         self._gusty = self.gust_ranges is not None  # whether the steps apply gusts (also once one is imposed)
         self.render_mode = render_mode
         self.observation_space = task.observation_space
@@ -326,6 +424,31 @@ class QuadEnv(gym.Env):
     def vehicle_params(self) -> np.ndarray:
         """The episode's ``m, I, F_max, drag`` (kg, kg m^2, N, N s/m), shape (4,) (a copy)."""
         return self.batch.vehicle_params[0]
+
+    @property
+    def episode_lag(self) -> float:
+        """The episode's rotor time constant, s (0: instant rotors)."""
+        return float(self._lag[0])
+
+    @property
+    def episode_delay(self) -> float:
+        """The episode's transport delay, s, as drawn (flown rounded up: :attr:`episode_delay_steps`)."""
+        return float(self._delay[0])
+
+    @property
+    def episode_delay_steps(self) -> int:
+        """The episode's transport delay in physics steps (``ceil(delay / dt)``)."""
+        return int(self._delay_steps[0])
+
+    @property
+    def noise_scale(self) -> float:
+        """The episode's sensor-noise scale (1 for a given Sensors; 0: exact sensors)."""
+        return float(self._scale[0])
+
+    @property
+    def observed_state(self) -> np.ndarray | None:
+        """The state the last observation was computed from, shape (6,) (a copy); None with exact sensors."""
+        return None if self._sensing is None else self._sensing.observed[0].copy()
 
     def _info(self) -> dict:
         return {k: float(v[0]) for k, v in self.task.info(self.batch).items()}
@@ -367,6 +490,9 @@ class QuadEnv(gym.Env):
         self._elapsed = 0
         self._needs_reset = False
         self._restart_task()
+        if self.gap.active:
+            self._restart_imperfections(np.array([0]), [self.np_random])
+            return self._observe(np.array([0]), [self.np_random])[0], self._info()
         return self.task.observe(self.batch)[0], self._info()
 
     def _restart_task(self) -> None:
@@ -403,7 +529,7 @@ class QuadEnv(gym.Env):
         if self._step_one is not None:  # the task's float path: the same numbers, less overhead
             obs, reward, terminated, info = self._step_one(self.batch)
         else:
-            obs = self.task.observe(self.batch)[0]
+            obs = self._observe(np.array([0]), [self.np_random])[0]
             reward = float(self.task.reward(self.batch, a)[0])
             terminated = bool(self.task.terminated(self.batch)[0])
             info = self._info()
@@ -417,7 +543,7 @@ class QuadEnv(gym.Env):
         return draw_frame(self.batch, 0, self.task)
 
 
-class QuadVectorEnv(VectorEnv):
+class QuadVectorEnv(_Imperfect, VectorEnv):
     """N vehicles and a task as one native Gymnasium vector environment.
 
     All N vehicles are stepped at once (no loop over environments); only the
@@ -438,6 +564,8 @@ class QuadVectorEnv(VectorEnv):
         Number of sub-environments N.
     params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, gusts : see QuadEnv
         As for :class:`QuadEnv` (``render_mode`` must be None).
+    lag, delay, sensor_noise, observation, reality : see QuadEnv
+        The imperfections, drawn per sub-environment and episode.
 
     Attributes
     ----------
@@ -455,19 +583,25 @@ class QuadVectorEnv(VectorEnv):
         Each sub-environment's gust of its present episode (see :class:`QuadEnv`).
     final_states : ndarray, shape (N, 6)
         Last state of each sub-environment's latest finished episode.
+    gap : Imperfections
+        The parsed imperfection options.
+    episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state
+        Each sub-environment's drawn imperfections, shape (N,), and observed states (N, 6) (properties).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(self, task, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=250,
-                 domain_randomisation=None, render_mode=None, gusts=None):
+                 domain_randomisation=None, render_mode=None, gusts=None, lag=None, delay=None, sensor_noise=None,
+                 observation="state", reality=None):
         if render_mode is not None:
             raise ValueError("the vector environments do not render; use the single env with render_mode='rgb_array'")
         self.num_envs = _check_whole(num_envs, "num_envs", 1, MAX_ENVS)
         _check_task(task)
         self.task = task
-        self.batch = QuadBatch(self.num_envs, Params.realistic() if params is None else params, action_mode, dt,
-                               _check_whole(substeps, "substeps"))
+        self.gap = _imperfections(task, params, lag, delay, sensor_noise, observation, reality)
+        self.batch = _make_batch(self.num_envs, params, action_mode, dt, substeps, self.gap)
+        self._setup_imperfections(self.num_envs, params)
         self.max_steps = _check_whole(max_steps, "max_steps", 1, MAX_STEPS)
         self.ranges = randomisation_ranges(domain_randomisation)
         self.gust_ranges = gust_ranges(gusts)
@@ -513,6 +647,31 @@ class QuadVectorEnv(VectorEnv):
         """Each sub-environment's ``m, I, F_max, drag`` (kg, kg m^2, N, N s/m), shape (N, 4) (a copy)."""
         return self.batch.vehicle_params
 
+    @property
+    def episode_lag(self) -> np.ndarray:
+        """Each sub-environment's rotor time constant this episode, s, shape (N,) (a copy)."""
+        return self._lag.copy()
+
+    @property
+    def episode_delay(self) -> np.ndarray:
+        """Each sub-environment's transport delay this episode, s, as drawn, shape (N,) (a copy)."""
+        return self._delay.copy()
+
+    @property
+    def episode_delay_steps(self) -> np.ndarray:
+        """Each sub-environment's delay in physics steps, shape (N,) (a copy)."""
+        return self._delay_steps.copy()
+
+    @property
+    def noise_scale(self) -> np.ndarray:
+        """Each sub-environment's sensor-noise scale this episode, shape (N,) (a copy)."""
+        return self._scale.copy()
+
+    @property
+    def observed_state(self) -> np.ndarray | None:
+        """The states the last observations were computed from, shape (N, 6) (a copy); None with exact sensors."""
+        return None if self._sensing is None else self._sensing.observed.copy()
+
     def _seed(self, seed) -> None:
         n = self.num_envs
         if seed is None:
@@ -539,6 +698,8 @@ class QuadVectorEnv(VectorEnv):
         self.batch.set_state(index, starts)
         self._elapsed[index] = 0
         self._restart_task(index)
+        if self.gap.active:
+            self._restart_imperfections(index, [rngs[i] for i in index])
 
     def _restart_task(self, index: np.ndarray) -> None:
         """Let the task forget the episodes ``index`` ended."""
@@ -575,7 +736,7 @@ class QuadVectorEnv(VectorEnv):
         if gust is not None:
             self.gust, self._gusty = gust, True
         self.batch.u = np.zeros((n, 2))
-        return self.task.observe(self.batch), self._infos(self.task.info(self.batch))
+        return self._observe(np.arange(n), self._rngs), self._infos(self.task.info(self.batch))
 
     def _infos(self, info: dict, mask=None) -> dict:
         mask = np.ones(self.num_envs, dtype=bool) if mask is None else mask
@@ -613,7 +774,7 @@ class QuadVectorEnv(VectorEnv):
         self.batch.advance(a)
         self.task.advance(self.batch, a)
         self._elapsed += 1
-        obs = self.task.observe(self.batch)
+        obs = self._observe(np.arange(self.num_envs), self._rngs)
         reward = self.task.reward(self.batch, a)
         terminated = self.task.terminated(self.batch)
         truncated = ~terminated & (self._elapsed >= self.max_steps)
@@ -625,5 +786,5 @@ class QuadVectorEnv(VectorEnv):
             infos["final_info"], infos["_final_info"] = self._infos(self.task.info(self.batch), done), done
             self.final_states[index] = self.batch.state[index]
             self._restart(index)
-            obs[index] = self.task.observe(self.batch)[index]
+            obs[index] = self._observe(index, self._rngs)[index]
         return obs, reward, terminated, truncated, infos

@@ -105,6 +105,18 @@ def _sin_cos(batch) -> tuple:
     return np.sin(batch.x[2]), np.cos(batch.x[2])
 
 
+class _States:
+    """A batch-like view of given states (N, 6): what :meth:`HoverTask.observe` reads of a batch."""
+
+    def __init__(self, x):
+        X = np.array(x, dtype=float).T
+        self.x = tuple(X)
+        self._phi = X[2]
+
+    def sin_cos(self) -> tuple:
+        return np.sin(self._phi), np.cos(self._phi)
+
+
 class HoverTask:
     """Start states, observation, reward and termination of Hover (see the module docstring).
 
@@ -179,6 +191,26 @@ class HoverTask:
         np.divide(phi_dot, sr, out=obs[6])
         np.clip(obs, -OBS_LIMIT, OBS_LIMIT, out=obs)
         return obs.T.astype(dtype, order="C")
+
+    def observe_state(self, batch, x, dtype=np.float32) -> np.ndarray:
+        """Observations of given states instead of the batch's, shape (N, 7) (reads only).
+
+        What the env observes with noisy sensors: :meth:`observe`'s numbers
+        for the observed (or estimated) states ``x``.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            The true batch (unused by Hover: its observation is a function of the state).
+        x : ndarray, shape (N, 6)
+            The states to observe, ``[y, z, phi, y_dot, z_dot, phi_dot]``.
+        dtype : numpy dtype
+
+        Returns
+        -------
+        ndarray, shape (N, 7)
+        """
+        return self.observe(_States(x), dtype)
 
     def _distance_speed(self, batch) -> tuple:
         """``|p - p_t|`` (m) and ``|v|`` (m/s), shape (N,) each, computed once per state (a cache, no memory)."""
@@ -280,12 +312,17 @@ class HoverEnv(QuadEnv):
         Target position, m.
     gusts : bool or dict, optional
         A gust per episode (see :data:`quad2d.envs.GUSTS`).
+    lag, delay, sensor_noise, observation, reality : optional
+        The real world's imperfections (rotor lag, transport delay, noisy
+        sensors, a Kalman estimate, a real vehicle): see
+        :class:`quad2d.envs.QuadEnv` and :mod:`quad2d.envs.imperfections`.
     """
 
     def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=EPISODE_STEPS,
-                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None):
+                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None, lag=None, delay=None,
+                 sensor_noise=None, observation="state", reality=None):
         super().__init__(HoverTask(target), params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode, gusts)
+                         domain_randomisation, render_mode, gusts, lag, delay, sensor_noise, observation, reality)
 
 
 class HoverVectorEnv(QuadVectorEnv):
@@ -297,13 +334,16 @@ class HoverVectorEnv(QuadVectorEnv):
         Number of sub-environments N.
     params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, target, gusts : see HoverEnv
         As for :class:`HoverEnv` (``render_mode`` must be None).
+    lag, delay, sensor_noise, observation, reality : see HoverEnv
+        The imperfections, drawn per sub-environment and episode.
     max_episode_steps : int, optional
         The registration's episode length, which ``gymnasium.make_vec`` passes
         (:data:`EPISODE_STEPS`); ``max_steps``, when given, wins.
     """
 
     def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=None,
-                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None, max_episode_steps=None):
+                 domain_randomisation=None, render_mode=None, target=TARGET, gusts=None, max_episode_steps=None,
+                 lag=None, delay=None, sensor_noise=None, observation="state", reality=None):
         max_steps = _episode_steps(max_steps, max_episode_steps, EPISODE_STEPS)
         super().__init__(HoverTask(target), num_envs, params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode, gusts)
+                         domain_randomisation, render_mode, gusts, lag, delay, sensor_noise, observation, reality)

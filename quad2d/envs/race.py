@@ -232,6 +232,33 @@ class RaceTask:
         m = self._sync(batch)
         x = m["prev"]  # the present states, (N, 6)
         s, c = batch.sin_cos() if hasattr(batch, "sin_cos") else (np.sin(x[:, 2]), np.cos(x[:, 2]))
+        return self._observation(x, s, c, m, dtype)
+
+    def observe_state(self, batch, x, dtype=np.float32) -> np.ndarray:
+        """Observations of given states instead of the batch's, shape (N, 13) (reads only).
+
+        What the env observes with noisy sensors: the race rules (the next
+        gate) follow the true batch, the observation is that of the observed
+        (or estimated) states ``x``.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            The true batch.
+        x : ndarray, shape (N, 6)
+            The states to observe, ``[y, z, phi, y_dot, z_dot, phi_dot]``.
+        dtype : numpy dtype
+
+        Returns
+        -------
+        ndarray, shape (N, 13)
+        """
+        m = self._sync(batch)
+        x = np.array(x, dtype=float)
+        return self._observation(x, np.sin(x[:, 2]), np.cos(x[:, 2]), m, dtype)
+
+    def _observation(self, x, s, c, m, dtype) -> np.ndarray:
+        """The observation of states x (N, 6) with ``sin(phi), cos(phi)`` s, c, the next gates from memory m."""
         n = x.shape[0]
         y, z = np.ascontiguousarray(x[:, 0]), np.ascontiguousarray(x[:, 1])
         neg_s = -s
@@ -334,12 +361,17 @@ class RaceEnv(QuadEnv):
         A gust per episode (see :data:`quad2d.envs.GUSTS`).
     reward : {"progress", "distance"}
         The reward's shaping term (see :mod:`quad2d.envs.race`).
+    lag, delay, sensor_noise, observation, reality : optional
+        The real world's imperfections (rotor lag, transport delay, noisy
+        sensors, a Kalman estimate, a real vehicle): see
+        :class:`quad2d.envs.QuadEnv` and :mod:`quad2d.envs.imperfections`.
     """
 
     def __init__(self, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=EPISODE_STEPS,
-                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress"):
+                 domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress",
+                 lag=None, delay=None, sensor_noise=None, observation="state", reality=None):
         super().__init__(RaceTask(track, laps, reward), params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode, gusts)
+                         domain_randomisation, render_mode, gusts, lag, delay, sensor_noise, observation, reality)
 
 
 class RaceVectorEnv(QuadVectorEnv):
@@ -351,6 +383,8 @@ class RaceVectorEnv(QuadVectorEnv):
         Number of sub-environments N.
     params, action_mode, dt, substeps, max_steps, domain_randomisation, render_mode, track, laps, gusts, reward : see RaceEnv
         As for :class:`RaceEnv` (``render_mode`` must be None).
+    lag, delay, sensor_noise, observation, reality : see RaceEnv
+        The imperfections, drawn per sub-environment and episode.
     max_episode_steps : int, optional
         The registration's episode length, which ``gymnasium.make_vec`` passes
         (:data:`EPISODE_STEPS`); ``max_steps``, when given, wins.
@@ -358,7 +392,7 @@ class RaceVectorEnv(QuadVectorEnv):
 
     def __init__(self, num_envs=1, params=None, action_mode="rotors", dt=0.01, substeps=2, max_steps=None,
                  domain_randomisation=None, render_mode=None, track="loop", laps=1, gusts=None, reward="progress",
-                 max_episode_steps=None):
+                 max_episode_steps=None, lag=None, delay=None, sensor_noise=None, observation="state", reality=None):
         max_steps = _episode_steps(max_steps, max_episode_steps, EPISODE_STEPS)
         super().__init__(RaceTask(track, laps, reward), num_envs, params, action_mode, dt, substeps, max_steps,
-                         domain_randomisation, render_mode, gusts)
+                         domain_randomisation, render_mode, gusts, lag, delay, sensor_noise, observation, reality)
