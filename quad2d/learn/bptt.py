@@ -206,7 +206,9 @@ def train_bptt(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: BPTTConfi
     -------
     policy : Policy
     history : list of dict
-        Per iteration: ``iteration``, ``env_steps``, ``seconds``, ``mean_return``.
+        Per iteration: ``iteration``, ``env_steps`` (cumulative, ``batch *
+        horizon`` per iteration: the rollouts do not end early), ``seconds``,
+        ``mean_return``.
 
     Raises
     ------

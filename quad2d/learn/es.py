@@ -99,8 +99,8 @@ def centred_ranks(x) -> np.ndarray:
     return ranks / (x.size - 1) - 0.5
 
 
-def population_returns(net, thetas, envs, seeds, starts) -> np.ndarray:
-    """Mean return of each of the P parameter vectors over the same ``starts`` starts.
+def population_returns(net, thetas, envs, seeds, starts) -> tuple:
+    """Mean return of each of the P parameter vectors over the same ``starts`` starts, and the env steps taken.
 
     Parameters
     ----------
@@ -114,18 +114,26 @@ def population_returns(net, thetas, envs, seeds, starts) -> np.ndarray:
 
     Returns
     -------
-    ndarray, shape (P,)
+    returns : ndarray, shape (P,)
+        Each member's return, averaged over its ``starts`` episodes.
+    env_steps : int
+        The steps the ``P * starts`` episodes took, each counted up to the
+        step that ended it (a crash ends an episode early; the sub-environments
+        that the vector env keeps stepping after their episode ended are not
+        counted).
     """
     P = thetas.shape[0]
     obs, _ = envs.reset(seed=list(seeds) * P)
     alive = np.ones(envs.num_envs, dtype=bool)
     ret = np.zeros(envs.num_envs)
+    steps = 0
     while alive.any():
         a = net.forward_population(thetas, obs.reshape(P, starts, -1)).reshape(envs.num_envs, -1)
         obs, r, term, trunc, _ = envs.step(a)
+        steps += int(alive.sum())
         ret += np.where(alive, r, 0.0)
         alive &= ~(term | trunc)
-    return ret.reshape(P, starts).mean(axis=1)
+    return ret.reshape(P, starts).mean(axis=1), steps
 
 
 @one_blas_thread
@@ -154,7 +162,8 @@ def train_es(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: ESConfig | 
     policy : Policy
         The final (unperturbed) policy.
     history : list of dict
-        Per iteration: ``iteration``, ``env_steps`` (cumulative), ``seconds``
+        Per iteration: ``iteration``, ``env_steps`` (cumulative: the steps the
+        population's episodes took, each up to its end), ``seconds``
         (wall-clock, cumulative), ``mean_return`` (population average, per episode).
     """
     cfg, seed, env_kwargs = learner_args(env_id, seed, config, ESConfig, env_kwargs)
@@ -172,8 +181,8 @@ def train_es(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: ESConfig | 
         eps = rng.standard_normal((cfg.pairs, net.n_params))
         thetas = np.concatenate([theta + cfg.sigma * eps, theta - cfg.sigma * eps])
         seeds = TRAIN_SEED_BASE + rng.integers(0, 2**31, cfg.starts)
-        R = population_returns(net, thetas, envs, seeds.tolist(), cfg.starts)
-        steps += envs.num_envs * envs.max_steps
+        R, taken = population_returns(net, thetas, envs, seeds.tolist(), cfg.starts)
+        steps += taken
         w = centred_ranks(R)
         grad = (w[: cfg.pairs] - w[cfg.pairs :]) @ eps / (2 * cfg.pairs * cfg.sigma)
         if cfg.anneal:

@@ -176,7 +176,9 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
     policy : Policy
         Acts with the mean (clipped to [-1, 1]); carries ``log_std``.
     history : list of dict
-        ``iteration``, ``env_steps``, ``seconds``, ``mean_return`` (of the
+        ``iteration``, ``env_steps`` (cumulative, ``envs * steps`` per
+        iteration: with autoreset every step is a transition of some
+        episode), ``seconds``, ``mean_return`` (of the
         episodes that ended in the iteration; NaN if none did), ``clip_fraction``,
         ``approx_kl`` (both averaged over the iteration's minibatch steps) and
         ``max_ratio_dev``, the largest ``|pi_new / pi_old - 1|`` over the batch

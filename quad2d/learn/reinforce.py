@@ -112,7 +112,9 @@ def train_reinforce(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: Rein
     -------
     policy : Policy
     history : list of dict
-        ``iteration``, ``env_steps``, ``seconds``, ``mean_return``.
+        ``iteration``, ``env_steps`` (cumulative: the steps the episodes took,
+        each up to its end; the steps the batch keeps flying after a crash
+        are not counted), ``seconds``, ``mean_return``.
     """
     cfg, seed, env_kwargs = learner_args(env_id, seed, config, ReinforceConfig, env_kwargs)
     T_max = episode_steps(env_kwargs)
@@ -139,7 +141,7 @@ def train_reinforce(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: Rein
             obs, r, term, trunc, _ = envs.step(np.clip(a, -1.0, 1.0))
             R[t] = np.where(live, r, 0.0)
             live = live & ~(term | trunc)
-        steps += T * N
+        steps += int(alive.sum())  # each episode up to the step that ended it, none after
         G = rewards_to_go(R, alive, cfg.gamma)
         counts = np.maximum(alive.sum(axis=1, keepdims=True), 1)
         baseline = (G * alive).sum(axis=1, keepdims=True) / counts
