@@ -29,7 +29,7 @@ Budgets are env steps and iterations; seconds are only measured.
 
 from __future__ import annotations
 
-import dataclasses
+import copy
 import math
 import multiprocessing
 import os
@@ -283,8 +283,10 @@ def run_seeds(algo: str, seeds, config=None, budget_env_steps: int = 640_000, cu
     if final_episodes > CURVE_SEED:
         raise ValueError(f"final_episodes must be at most {CURVE_SEED} (the test starts lie below the curve's), "
                          f"got {final_episodes}")
-    tasks = [SeedTask(env_id, algo, s, dataclasses.replace(cfg), budget,  # type: ignore[type-var] curve_every, curve_episodes, CURVE_SEED,
-                      after, final_episodes, dict(env_kwargs or {})) for s in seeds]
+    kwargs = dict(env_kwargs or {})
+    tasks = [SeedTask(env_id=env_id, algo=algo, seed=s, config=copy.copy(cfg), budget_env_steps=budget,
+                      curve_every=curve_every, curve_episodes=curve_episodes, curve_seed=CURVE_SEED, after=after,
+                      final_episodes=final_episodes, env_kwargs=kwargs) for s in seeds]
     n = _processes(processes, len(tasks))
     if n == 1:
         runs = [_train_seed(t) for t in tasks]
