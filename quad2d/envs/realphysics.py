@@ -70,7 +70,7 @@ class RealBatch(QuadBatch):
         self.thrust = np.zeros((self.n, 2))
         self.rotor_thrust = np.zeros((self.n, 2))
         self.command = np.zeros((self.n, 2))
-        self._decay, self._mean = np.zeros(self.n), np.ones(self.n)
+        self._decay, self._mean = np.zeros(self.n), np.zeros(self.n)
         v = vehicle
         self._gain = np.array(v.thrust_gain if v is not None else (1.0, 1.0))
         self._sag = 0.0 if v is None else v.battery_sag
@@ -97,7 +97,7 @@ class RealBatch(QuadBatch):
         safe = np.where(on, lag, 1.0)
         decay = np.where(on, np.exp(-self.dt / safe), 0.0)
         self._decay[index] = decay
-        self._mean[index] = np.where(on, (1.0 - decay) * safe / self.dt, 1.0)
+        self._mean[index] = np.where(on, (1.0 - decay) * safe / self.dt, 0.0)  # tau -> 0: the thrust is the command
 
     def _commands(self, action: np.ndarray, X: np.ndarray, fixed) -> tuple:
         """The rotor commands ``F1_cmd, F2_cmd`` (N,) of this physics step (the rate loop on the true rate)."""
