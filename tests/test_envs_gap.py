@@ -120,6 +120,21 @@ def test_delay_shifts_the_rotors_by_whole_physics_steps(delay, steps):
     assert np.max(np.abs(env.state - plain.state)) < 1e-12
 
 
+def test_in_rate_mode_the_delay_holds_back_the_action_not_the_rate_loop():
+    """The delayed env flies the undelayed one fed the first action `d` more times: the loop sees the rate now."""
+    d = 3
+    actions = np.array([HOVER, 0.0]) + np.random.default_rng(4).uniform(-0.3, 0.3, (40, 2))
+    env = _single(action_mode="rate", delay=0.03, dt=0.01, substeps=2)
+    plain = _single(action_mode="rate", dt=0.01, substeps=1)
+    env.reset(seed=0, options={"state": LEVEL})
+    plain.reset(seed=0, options={"state": LEVEL})
+    for a in actions:
+        env.step(a)
+    for a in np.vstack([np.repeat(actions[:1], d, axis=0), np.repeat(actions, 2, axis=0)])[:80]:
+        plain.step(a)
+    assert np.max(np.abs(env.state - plain.state)) < 1e-12
+
+
 # -- sensors ----------------------------------------------------------------------------------------------------
 
 def _noisy_run(n, steps, seed, **kw):

@@ -11,6 +11,17 @@ that steps all N vehicles at once on the batched physics
 (:class:`quad2d.envs.core.QuadBatch`); the task-specific part (observation,
 reward, termination) is a small task object (:class:`quad2d.envs.task.Task`).
 
+Both ids (and their classes and vector envs) take, beside ``params``,
+``action_mode``, ``domain_randomisation`` and ``gusts``, the real world's
+imperfections, all off by default (:mod:`quad2d.envs.imperfections`):
+``lag=`` (rotor time constant, s), ``delay=`` (transport delay, s), each a
+number or a ``(low, high)`` range drawn per episode; ``sensor_noise=`` (a
+:class:`quad2d.sensors.Sensors` or a scale on ``Sensors()``: the observation
+is then that of a measured state); ``observation="estimate"`` (a Kalman
+filter's estimate instead); and ``reality=`` (a
+:class:`quad2d.reality.Vehicle` to fly), e.g.
+``gymnasium.make("quad2d/Hover-v0", lag=(0.01, 0.05), sensor_noise=1.0)``.
+
 Examples
 --------
 >>> import gymnasium as gym

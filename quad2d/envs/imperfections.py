@@ -13,8 +13,8 @@ model with perfect state unless told otherwise.  These options add what chapters
     Transport delay (s) in [0, :data:`DELAY_MAX`] (number or range): the action chosen at ``t`` reaches the
     rotors at ``t + delay``, rounded up to whole physics steps (as :class:`~quad2d.actuators.Actuators`);
     before the first action is that old, the rotors get the first action of the episode.  In the ``"rate"``
-    action mode the delay applies to the action; the onboard inner rate loop runs every physics step on the
-    true rate, and the lag then acts on the rotor thrusts it asks for.
+    action mode the delay applies to the action (collective thrust and rate set-point); the onboard inner rate
+    loop runs every physics step on the true rate now, and the lag then acts on the rotor thrusts it asks for.
 ``sensor_noise``
     None, a :class:`quad2d.Sensors`, or a scale ``s`` in [0, :data:`NOISE_SCALE_MAX`] (number or range):
     ``Sensors()`` with every standard deviation (``sigma_position``, ``sigma_angle``, ``sigma_rate``,
@@ -29,10 +29,12 @@ model with perfect state unless told otherwise.  These options add what chapters
     ``"state"`` (default: the observed state above) or ``"estimate"`` (needs sensor noise with a scale > 0):
     the observed state is the estimate of chapter 11's :class:`quad2d.kalman.KalmanFilter`, one per
     sub-environment, reset per episode (initialised from the first measurement, velocities 0), run at the control
-    period: predict with the input the flight controller commanded over the period (the mean of the rotor
-    commands ``[u1, u2]`` before delay and lag, N), then update with the measurement.  The filter knows only the
-    nominal vehicle (the env's ``params``) and the sensors' noise levels; it expects step forces of
-    :data:`FILTER_FORCE_SIGMA` times the nominal weight.
+    period: predict with the input the policy commanded over the period (``[u1, u2]``, N: in the ``"rotors"``
+    mode the action's, in the ``"rate"`` mode its collective thrust and the inner rate loop's mean ``u2``;
+    :attr:`quad2d.envs.realphysics.RealBatch.command`), then update with the measurement.  The filter knows
+    only the nominal vehicle (the env's ``params``: neither the delay, the lag nor a real vehicle's effects)
+    and the sensors' noise levels; it expects step forces of :data:`FILTER_FORCE_SIGMA` times the nominal
+    weight (and ``m g l`` for the torque).
 ``reality``
     A :class:`quad2d.reality.Vehicle`: the env flies that vehicle, see :mod:`quad2d.envs.realphysics`.
 
@@ -350,7 +352,8 @@ class Sensing:
         index : ndarray of int
             Sub-environments that measure now.
         command : ndarray, shape (N, 2), optional
-            The input ``[u1, u2]`` (N) commanded over the last control period, for the filter's prediction.
+            The input ``[u1, u2]`` (N) the policy commanded over the last control period (the filter's
+            prediction; :attr:`quad2d.envs.realphysics.RealBatch.command`).
         """
         s = self.sensors
         T = self.period

@@ -3,11 +3,11 @@
 :class:`RealBatch` is a :class:`quad2d.envs.core.QuadBatch` whose :meth:`~RealBatch.advance` flies, per
 physics step of ``dt`` (RK4), for each vehicle:
 
-1. the rotor commands ``F1_cmd, F2_cmd`` (N): in the ``"rotors"`` mode from the action (held over the
-   control period); in the ``"rate"`` mode from the onboard inner rate loop of :mod:`quad2d.envs.core`,
-   run every physics step on the *true* body rate (then ``F1, F2 = (u1 +- u2) / 2``);
-2. the transport delay: the command of physics step ``n - d`` (``d`` = the delay in physics steps, rounded
-   up; before step ``d`` the episode's first command);
+1. the transport delay, on the action: physics step ``n`` flies the action of physics step ``n - d``
+   (``d`` = the delay in physics steps, rounded up; before step ``d``, the episode's first action);
+2. the rotor commands ``F1_cmd, F2_cmd`` (N) of that delayed action: in the ``"rotors"`` mode its rotor
+   fractions; in the ``"rate"`` mode the onboard inner rate loop of :mod:`quad2d.envs.core`, run every
+   physics step on the *true* body rate now (then ``F1, F2 = (u1 +- u2) / 2``);
 3. the rotor lag ``tau`` (:class:`quad2d.actuators.Actuators`'s exact discretisation): the step is flown with
    ``F_cmd + (F - F_cmd) (tau / dt) (1 - e^{-dt/tau})`` and the thrust ends the step at
    ``F_cmd + (F - F_cmd) e^{-dt/tau}``; the rotors start at the first command of the episode;
@@ -56,7 +56,9 @@ class RealBatch(QuadBatch):
     rotor_thrust : ndarray, shape (N, 2)
         The real thrusts ``F1, F2`` flown over the last physics step (after delay, lag, gain and sag), N.
     command : ndarray, shape (N, 2)
-        The mean over the last control period of the commanded input ``[u1, u2]`` (before delay and lag), N.
+        The input ``[u1, u2]`` (N) the last action commanded: in the ``"rotors"`` mode its rotor fractions'
+        thrusts; in the ``"rate"`` mode its collective thrust and the mean over the control period of the
+        inner loop's ``u2`` (before lag, gain and sag).
     """
 
     def __init__(self, n: int, params: Params, action_mode: str = "rotors", dt: float = 0.01, substeps: int = 2,
@@ -99,12 +101,12 @@ class RealBatch(QuadBatch):
         self._decay[index] = decay
         self._mean[index] = np.where(on, (1.0 - decay) * safe / self.dt, 0.0)  # tau -> 0: the thrust is the command
 
-    def _commands(self, action: np.ndarray, X: np.ndarray, fixed) -> tuple:
-        """The rotor commands ``F1_cmd, F2_cmd`` (N,) of this physics step (the rate loop on the true rate)."""
-        if fixed is not None:
-            return fixed
-        u1_cmd = (action[:, 0] + 1.0) * self._F_max
-        u1, u2 = self._rate_input(u1_cmd, action[:, 1] * RATE_MAX, X[5])
+    def _commands(self, delayed: np.ndarray, X: np.ndarray) -> tuple:
+        """The rotor commands ``F1_cmd, F2_cmd`` (N,) of this physics step from its delayed action (N, 2)."""
+        if self.action_mode == "rotors":
+            return (delayed[:, 0] + 1.0) * self._half_F_max, (delayed[:, 1] + 1.0) * self._half_F_max
+        u1_cmd = (delayed[:, 0] + 1.0) * self._F_max
+        u1, u2 = self._rate_input(u1_cmd, delayed[:, 1] * RATE_MAX, X[5])
         return 0.5 * (u1 + u2), 0.5 * (u1 - u2)
 
     def _accelerations(self, S: np.ndarray, u1, u2, torque) -> np.ndarray:
@@ -147,19 +149,17 @@ class RealBatch(QuadBatch):
         h, s = 0.5 * dt, dt / 6.0
         columns = np.arange(self.n)
         length = self._line.shape[0]
-        fixed = None
-        if self.action_mode == "rotors":
-            fixed = ((action[:, 0] + 1.0) * self._half_F_max, (action[:, 1] + 1.0) * self._half_F_max)
-        mean_u1, mean_u2 = np.zeros(self.n), np.zeros(self.n)
+        rate = self.action_mode == "rate"
+        loop_u2 = np.zeros(self.n)
         l = self.nominal.l
         for _ in range(self.substeps):
-            F1c, F2c = self._commands(action, X, fixed)
-            mean_u1 += F1c + F2c
-            mean_u2 += F1c - F2c
             n = self._steps
-            self._line[n % length, columns, 0] = F1c
-            self._line[n % length, columns, 1] = F2c
-            target = self._line[np.maximum(n - self.delay_steps, 0) % length, columns]
+            self._line[n % length, columns] = action
+            delayed = self._line[np.maximum(n - self.delay_steps, 0) % length, columns]
+            F1c, F2c = self._commands(delayed, X)
+            if rate:
+                loop_u2 += F1c - F2c
+            target = np.stack([F1c, F2c], axis=-1)
             first = n == 0
             self.thrust[first] = target[first]
             gap = self.thrust - target
@@ -177,6 +177,10 @@ class RealBatch(QuadBatch):
             k4 = self._accelerations(X + dt * k3, u1, u2, torque)
             X = X + s * (k1 + 2.0 * (k2 + k3) + k4)
             self._steps = n + 1
-        self.command = np.stack([mean_u1 / self.substeps, mean_u2 / self.substeps], axis=-1)
+        if rate:
+            self.command = np.stack([(action[:, 0] + 1.0) * self._F_max, loop_u2 / self.substeps], axis=-1)
+        else:
+            F1c, F2c = (action[:, 0] + 1.0) * self._half_F_max, (action[:, 1] + 1.0) * self._half_F_max
+            self.command = np.stack([F1c + F2c, F1c - F2c], axis=-1)
         self._u = (u1, u2)
         self._set_X(X)
