@@ -356,28 +356,28 @@ class Sensing:
             prediction; :attr:`quad2d.envs.realphysics.RealBatch.command`).
         """
         s = self.sensors
-        T = self.period
-        for i in np.asarray(index).tolist():
-            w = rngs[i].standard_normal(5)
-            c = float(self.scale[i])
-            eta = np.array([X[0, i], X[1, i], X[2, i], X[5, i] + self.bias[i]]) + c * s.sigma * w[:4]
-            self.bias[i] += c * self._walk * w[4]
-            fresh = bool(self._fresh[i])
-            if self.filters:
+        index = np.asarray(index)
+        # One draw of five per generator (its own numbers whatever the others); the rest elementwise on rows.
+        w = np.array([rngs[i].standard_normal(5) for i in index.tolist()]).reshape(len(index), 5)
+        c = self.scale[index][:, None]
+        exact = np.stack([X[0, index], X[1, index], X[2, index], X[5, index] + self.bias[index]], axis=-1)
+        eta = exact + c * s.sigma * w[:, :4]
+        self.bias[index] += c[:, 0] * self._walk * w[:, 4]
+        fresh = self._fresh[index]
+        if self.filters:
+            for j, i in enumerate(index.tolist()):
                 kf = self.filters[i]
-                if fresh:
-                    kf.x = np.array([eta[0], eta[1], eta[2], 0.0, 0.0, eta[3], 0.0])
+                if fresh[j]:
+                    kf.x = np.array([eta[j, 0], eta[j, 1], eta[j, 2], 0.0, 0.0, eta[j, 3], 0.0])
                 else:
                     assert command is not None
                     kf.predict(command[i])
-                    kf.update(eta)
+                    kf.update(eta[j])
                 self.observed[i] = kf.x[:6]
-            else:
-                if fresh:
-                    vy = vz = 0.0
-                else:
-                    vy = (eta[0] - self.measurement[i, 0]) / T
-                    vz = (eta[1] - self.measurement[i, 1]) / T
-                self.observed[i] = [eta[0], eta[1], eta[2], vy, vz, eta[3]]
-            self.measurement[i] = eta
-            self._fresh[i] = False
+        else:
+            T = self.period
+            velocity = (eta[:, :2] - self.measurement[index, :2]) / T
+            velocity[fresh] = 0.0
+            self.observed[index] = np.concatenate([eta[:, :3], velocity, eta[:, 3:]], axis=1)
+        self.measurement[index] = eta
+        self._fresh[index] = False

@@ -15,6 +15,12 @@ environment calls, in this order::
 and at ``reset``, ``task.sample_starts(rngs)`` with the generators of the sub-environments that
 start again (each draws the same numbers in a single env and in a vector env), then ``restart``.
 :class:`quad2d.envs.hover.HoverTask` and :class:`quad2d.envs.race.RaceTask` implement it.
+
+With noisy sensors (``sensor_noise=``, ``reality=`` with sensors: :mod:`quad2d.envs.imperfections`)
+the environment calls, instead of ``observe(batch)``, the optional method
+``task.observe_state(batch, x)``: the observation of the observed (or estimated) states ``x``
+(N, 6), the task's memory (e.g. the next gate) following the true batch; reward and termination
+still read the true batch.  A task without it cannot be given noisy sensors (a ValueError says so).
 """
 
 from __future__ import annotations
