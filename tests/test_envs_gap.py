@@ -216,6 +216,30 @@ def test_estimate_is_better_than_the_raw_observed_velocities():
     assert rate_est < rate_raw  # the filter also estimates the gyro's bias
 
 
+def test_the_estimate_is_the_chapter_11_kalman_filter_run_on_the_measurements():
+    from quad2d.envs.imperfections import FILTER_FORCE_SIGMA
+    from quad2d.kalman import KalmanFilter
+
+    scale = 1.5
+    env = _single(sensor_noise=scale, observation="estimate", lag=0.02, delay=0.02)
+    env.reset(seed=3, options={"state": LEVEL})
+    base = Sensors()
+    sensors = Sensors(*(scale * np.array([base.sigma[0], base.sigma[2], base.sigma[3]])), gyro_bias=base.gyro_bias,
+                      bias_walk=scale * base.bias_walk)
+    force = np.array(FILTER_FORCE_SIGMA) * P.m * P.g * np.array([1.0, 1.0, P.l])
+    kf = KalmanFilter(P, sensors, env.control_period, force)  # the nominal vehicle: it knows no lag nor delay
+    eta = env.measurement
+    kf.x = np.array([eta[0], eta[1], eta[2], 0.0, 0.0, eta[3], 0.0])  # started from the first measurement
+    assert np.array_equal(env.observed_state, kf.state)
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        a = HOVER + rng.uniform(-0.1, 0.1, 2)
+        env.step(a)
+        kf.predict(_rotor_input(a[None], P.F_max)[0])
+        kf.update(env.measurement)
+        assert np.allclose(env.observed_state, kf.state, rtol=0.0, atol=1e-12)
+
+
 # -- reality ----------------------------------------------------------------------------------------------------
 
 def _episodes(env, steps, seed, actions=None):

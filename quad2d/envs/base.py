@@ -371,7 +371,7 @@ class QuadEnv(_Imperfect, gym.Env):
         The episode's gust ``[d_y, d_z, t_start, duration]`` (N, N, s, s); zeros: none.
     gap : Imperfections
         The parsed imperfection options.
-    episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state
+    episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state, measurement
         The episode's drawn imperfections and what the sensors made of the state (properties).
     """
 
@@ -449,6 +449,11 @@ class QuadEnv(_Imperfect, gym.Env):
     def observed_state(self) -> np.ndarray | None:
         """The state the last observation was computed from, shape (6,) (a copy); None with exact sensors."""
         return None if self._sensing is None else self._sensing.observed[0].copy()
+
+    @property
+    def measurement(self) -> np.ndarray | None:
+        """The last measurement ``[y, z, phi, gyro]`` (m, m, rad, rad/s), shape (4,) (a copy); None with exact sensors."""
+        return None if self._sensing is None else self._sensing.measurement[0].copy()
 
     def _info(self) -> dict:
         return {k: float(v[0]) for k, v in self.task.info(self.batch).items()}
@@ -585,8 +590,9 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
         Last state of each sub-environment's latest finished episode.
     gap : Imperfections
         The parsed imperfection options.
-    episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state
-        Each sub-environment's drawn imperfections, shape (N,), and observed states (N, 6) (properties).
+    episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state, measurement
+        Each sub-environment's drawn imperfections, shape (N,), observed states (N, 6) and measurements
+        (N, 4) (properties).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -671,6 +677,11 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
     def observed_state(self) -> np.ndarray | None:
         """The states the last observations were computed from, shape (N, 6) (a copy); None with exact sensors."""
         return None if self._sensing is None else self._sensing.observed.copy()
+
+    @property
+    def measurement(self) -> np.ndarray | None:
+        """The last measurements ``[y, z, phi, gyro]`` (m, m, rad, rad/s), shape (N, 4) (a copy); None if exact."""
+        return None if self._sensing is None else self._sensing.measurement.copy()
 
     def _seed(self, seed) -> None:
         n = self.num_envs
