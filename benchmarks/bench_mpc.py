@@ -22,6 +22,11 @@ steps per sample in the transcription) is timed the same way following the
 figure eight (amplitude 1 m, period 6 s) from a start 1 m off it, with rotors
 of at most 0.7 m g each, so that the plan rides the limits: for horizons of
 10 and 20 samples, the median step and the slowest warm-started one.
+
+The contouring racer (:class:`quad2d.race.ContouringMPC`, horizon 20, on the
+built-in "loop" track with the environments' vehicle) is timed over its lap
+(the samples until it passes the last gate): the median and the slowest
+warm-started step, with the lap time in the details.
 """
 
 from __future__ import annotations
@@ -92,7 +97,36 @@ def tracking_step_times(horizon: int, repeats: int) -> tuple:
     return best, np.array(iterations), ctrl.stats
 
 
-def measure(repeats: int = 3, horizons=HORIZONS, nonlinear_horizons=NONLINEAR_HORIZONS) -> list:
+def contouring_step_times(repeats: int, horizon: int = 20) -> tuple:
+    """Per-step times (s, the shortest over the repeats) of the contouring racer over its lap, and its lap."""
+    from quad2d.race import ContouringMPC, ContouringPath, builtin_track, follow
+
+    track = builtin_track("loop")
+    params = quad2d.Params.realistic()
+    path = ContouringPath.through_gates(track)
+    t = np.arange(0.0, 2.6, 0.02)
+    x0 = np.array([track.start[0], track.start[1], 0.0, 0.0, 0.0, 0.0])
+    best = np.full(len(t), np.inf)
+    for _ in range(repeats):
+        ctrl = ContouringMPC(params, path, horizon=horizon)
+        times = []
+
+        def policy(t, x):
+            t0 = time.perf_counter()
+            u = ctrl(t, x)
+            times.append(time.perf_counter() - t0)
+            return u
+
+        gc.collect()
+        traj = quad2d.simulate(x0, policy, t, params, method="rk4")
+        best = np.minimum(best, times)
+    lap = float(follow(track, traj.t, traj.x, params.l).lap_time[0])
+    in_lap = int(np.searchsorted(t, lap)) if np.isfinite(lap) else len(t)
+    return best[:in_lap], lap, ctrl.stats
+
+
+def measure(repeats: int = 3, horizons=HORIZONS, nonlinear_horizons=NONLINEAR_HORIZONS,
+            contouring: bool = True) -> list:
     rows = []
     for N in horizons:
         best, iterations, stats = step_times(N, repeats)
@@ -125,6 +159,19 @@ def measure(repeats: int = 3, horizons=HORIZONS, nonlinear_horizons=NONLINEAR_HO
         rows.append(Result(f"nmpc_step_max_N{N}", f"Nonlinear MPC step (slowest warm-started), horizon {N}",
                            warm_max, "ms", Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
                            ratio_of="value / 20 ms budget", details=details))
+    if contouring:
+        best, lap, stats = contouring_step_times(repeats)
+        ms = 1e3 * best
+        details = {"horizon": 20, "dt_s": 0.02, "track": "loop", "lap_time_s": lap, "steps": len(ms),
+                   "first_step_ms": float(ms[0]), "p95_ms": float(np.percentile(ms, 95)),
+                   "fallbacks_whole_run": int(stats["fallbacks"]), "solver": "IPOPT (CasADi)"}
+        median, warm_max = float(np.median(ms)), float(ms[1:].max())
+        rows.append(Result("mpcc_step_median_N20", "Contouring MPC step (median), horizon 20", median, "ms",
+                           Target("value", "<=", BUDGET_MS), ratio=median / BUDGET_MS,
+                           ratio_of="value / 20 ms budget", details=details))
+        rows.append(Result("mpcc_step_max_N20", "Contouring MPC step (slowest warm-started), horizon 20", warm_max,
+                           "ms", Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
+                           ratio_of="value / 20 ms budget", details=details))
     return rows
 
 
@@ -134,10 +181,15 @@ def main(argv=None) -> int:
     parser.add_argument("--horizons", type=int, nargs="+", default=list(HORIZONS), help="horizons to time")
     parser.add_argument("--nonlinear-horizons", type=int, nargs="*", default=list(NONLINEAR_HORIZONS),
                         help="horizons of the nonlinear tracking MPC to time (none: skip it)")
+    parser.add_argument("--no-contouring", action="store_true", help="skip the contouring racer")
     args = parser.parse_args(argv)
-    rows = measure(args.repeats, args.horizons, args.nonlinear_horizons)
+    rows = measure(args.repeats, args.horizons, args.nonlinear_horizons, not args.no_contouring)
     for r in rows[::2]:
         d = r.details
+        if "track" in d:
+            print(f"contouring MPC on the loop: lap {d['lap_time_s']:.3f} s, first (cold) step {d['first_step_ms']:.2f} ms, "
+                  f"p95 {d['p95_ms']:.2f} ms")
+            continue
         kind = "nonlinear MPC" if "solver" in d else "MPC"
         print(f"{kind}, N = {d['horizon']}: first (cold) step {d['first_step_ms']:.2f} ms, p95 {d['p95_ms']:.2f} ms; "
               f"solver iterations median {d['iterations_median']:g}, max {d['iterations_max']}, "

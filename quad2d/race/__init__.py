@@ -15,7 +15,10 @@ Modules, one job each:
   (:func:`time_optimal_transcribed`, CasADi and IPOPT);
 * :mod:`~quad2d.race.pipeline` - that lap flown closed loop by the flatness
   tracker, and the time-scaling margin it needs (:func:`fly_tracked`,
-  :func:`required_margin`).
+  :func:`required_margin`);
+* :mod:`~quad2d.race.mpcc` - model predictive contouring control: a racer that
+  maximises its progress along a path through the gates on the full model
+  (:class:`ContouringPath`, :class:`ContouringMPC`, CasADi and IPOPT).
 
 Examples
 --------
@@ -26,6 +29,7 @@ Examples
 """
 
 from .gates import RaceLog, crossings, follow, post_contacts, race_step, rotor_tips
+from .mpcc import ContouringMPC, ContouringPath
 from .optimal import OptimalLap, flat_thrusts, time_optimal
 from .path import GatePath, hermite9
 from .pipeline import MarginResult, fly_tracked, mass_errors, required_margin, steady_pushes
@@ -54,6 +58,8 @@ __all__ = [
     "time_optimal_transcribed",
     "TranscribedLap",
     "SolveRun",
+    "ContouringPath",
+    "ContouringMPC",
     "steady_pushes",
     "mass_errors",
     "fly_tracked",

@@ -1,0 +1,485 @@
+"""Model predictive contouring control (MPCC): race along a path by maximising progress on it.
+
+A tracking controller follows a *timed* reference: it is told where to be at
+every instant, and a lap flown at the limit of the rotors leaves it no margin.
+MPCC (Liniger et al. 2015; for quadrotors Romero et al. 2022) is told only
+*where* the race goes, a path through the gates, and chooses itself how fast:
+at every sample it plans, on the full planar model, the rotor thrusts that
+carry the vehicle farthest along the path over the horizon while keeping it
+close to the path.
+
+The path is a curve ``p(s)`` parameterised by its arc length ``s`` (m):
+:class:`ContouringPath`, through the gates' centres along their normals
+(:meth:`ContouringPath.through_gates`) or along any sampled curve such as a
+time-optimal lap (:meth:`ContouringPath.from_points`).  The plan has a
+*progress* variable ``theta[k]`` (m along the path) beside the state, advanced
+by a virtual speed ``v[k]`` (m/s), a decision variable of its own:
+
+    theta[k+1] = theta[k] + v[k] dt,     0 <= v[k] <= v_max.
+
+With ``e[k] = C[k] - p(theta[k])`` (C the centre of the vehicle) split along the
+path's unit tangent ``t`` and normal ``n``, the lag error ``e_l = t . e``
+(how far theta runs ahead of or behind the vehicle's projection) and the
+contouring error ``e_c = n . e`` (how far the vehicle is off the path), the
+plan minimises
+
+    J = sum_{k=1}^{N} (q_c e_c[k]^2 + q_l e_l[k]^2) - rho sum_{k=0}^{N-1} v[k] dt
+        + r sum_{k=0}^{N-1} |(F[k] - F[k-1]) / F_max|^2 + q_w sum_{k=1}^{N} phi_dot[k]^2 dt,
+
+subject to the model (multiple shooting, ``substeps`` RK4 steps per sample, as
+:class:`~quad2d.control.TrackingMPC`), the rotor limits ``0 <= F_i <= F_max``,
+optionally ``|e_c[k]| <= corridor`` (a tube about the path) and
+``theta[k] <= length``.  The progress weight ``rho`` trades speed against
+accuracy: the larger, the faster and the wider.  At every sample ``theta[0]``
+is the measured vehicle's projection on the path (searched near the last one,
+so a path that crosses itself is followed in order), and the plan is solved by
+IPOPT warm started from the last one shifted.
+
+When IPOPT does not return a solution the controller falls back to the next
+input of its last plan while one is left, else to hovering thrust, and counts
+it (:attr:`ContouringMPC.stats`).
+
+CasADi is imported when a controller is made, so importing this module needs
+NumPy only.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .._checks import as_float_array, check_finite, real_number, whole_number
+from .._checks import positive_number as positive
+from ..control import Controller
+from ..params import Params
+from .tracks import Track
+
+__all__ = ["ContouringPath", "ContouringMPC", "MAX_HORIZON", "DEFAULT_IPOPT_OPTIONS", "MAX_PATH_POINTS"]
+
+#: Longest horizon accepted, samples.
+MAX_HORIZON = 100
+#: Most points a path is built from.
+MAX_PATH_POINTS = 100_000
+#: IPOPT options used unless ``ipopt_options`` overrides them.
+DEFAULT_IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "max_iter": 150,
+                         "warm_start_init_point": "yes", "mu_init": 1e-3}
+_SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+_PERIOD_SLACK = 1e-6
+
+
+class ContouringPath:
+    """A planar curve ``p(s)`` parameterised by arc length, sampled on a uniform grid.
+
+    Parameters
+    ----------
+    points : array_like, shape (K, 2)
+        Points ``(y, z)`` along the curve, m, in order (K >= 2; consecutive
+        duplicates are dropped).
+    spacing : float, optional
+        Arc-length step of the uniform resampling, m (> 0); default 0.02.
+
+    Attributes
+    ----------
+    s : ndarray, shape (M,)
+        Arc lengths of the samples, m, from 0 to :attr:`length`.
+    p : ndarray, shape (M, 2)
+        The curve at ``s``, m.
+    length : float
+        Total arc length, m.
+    gate_s : ndarray, shape (G,) or None
+        Arc length at which the path crosses each gate's centre (paths made by
+        :meth:`through_gates`), m.
+
+    Raises
+    ------
+    ValueError
+        If the points are not a finite (K, 2) array with K in [2, MAX_PATH_POINTS] of
+        positive length, or the spacing is not positive.
+    """
+
+    def __init__(self, points, spacing: float = 0.02):
+        pts = as_float_array(points, "points")
+        if pts.ndim != 2 or pts.shape[1] != 2 or not 2 <= len(pts) <= MAX_PATH_POINTS:
+            raise ValueError(f"points must have shape (K, 2) with 2 <= K <= {MAX_PATH_POINTS}, got {pts.shape}")
+        check_finite(pts, "points")
+        spacing = positive(spacing, "spacing", "m")
+        steps = np.hypot(*np.diff(pts, axis=0).T)
+        keep = np.concatenate([[True], steps > 0.0])
+        pts, steps = pts[keep], steps[steps > 0.0]
+        if len(pts) < 2:
+            raise ValueError("points must not all coincide: the path needs a positive length")
+        arc = np.concatenate([[0.0], np.cumsum(steps)])
+        self.length = float(arc[-1])
+        count = max(2, int(math.ceil(self.length / spacing)) + 1)
+        self.s = np.linspace(0.0, self.length, count)
+        self.p = np.stack([np.interp(self.s, arc, pts[:, 0]), np.interp(self.s, arc, pts[:, 1])], axis=1)
+        self.gate_s: np.ndarray | None = None
+
+    @classmethod
+    def through_gates(cls, track: Track, runout: float = 6.0, spacing: float = 0.02) -> "ContouringPath":
+        """A smooth path from the start through every gate's centre along its normal, then ``runout`` m straight on.
+
+        Cubic Hermite segments join the start and the gates' centres; at a gate
+        the path's direction is the gate's normal, at the start the direction
+        to the first gate; each end's tangent has the length of the segment's chord.
+
+        Parameters
+        ----------
+        track : Track
+        runout : float, optional
+            Length of the straight past the last gate, m (> 0), so that a
+            horizon near the end still has path ahead (the default, 6 m, is
+            what 0.4 s at 15 m/s needs).
+        spacing : float, optional
+            Arc-length step, m.
+
+        Returns
+        -------
+        ContouringPath
+        """
+        if not isinstance(track, Track):
+            raise ValueError(f"track must be a quad2d.race.Track, got {type(track).__name__}")
+        runout = positive(runout, "runout", "m")
+        start = np.asarray(track.start, dtype=float)
+        centres = [np.asarray(g.center, dtype=float) for g in track.gates]
+        normals = [g.normal for g in track.gates]
+        first = centres[0] - start
+        nodes = [start] + centres
+        tangents = [first / np.linalg.norm(first)] + normals
+        u = np.linspace(0.0, 1.0, 200)[:, None]
+        h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+        pieces, gate_index = [start[None]], []
+        for a, b, ta, tb in zip(nodes[:-1], nodes[1:], tangents[:-1], tangents[1:]):
+            chord = float(np.linalg.norm(b - a))
+            pieces.append((h00 * a + h10 * chord * ta + h01 * b + h11 * chord * tb)[1:])
+            gate_index.append(sum(len(q) for q in pieces) - 1)
+        end = centres[-1] + runout * normals[-1]
+        pieces.append(np.linspace(centres[-1], end, 50)[1:])
+        points = np.concatenate(pieces)
+        path = cls(points, spacing)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+        path.gate_s = arc[gate_index]
+        return path
+
+    @classmethod
+    def from_points(cls, points, runout: float = 6.0, spacing: float = 0.02) -> "ContouringPath":
+        """A path along sampled points (e.g. a lap's positions), extended ``runout`` m along its last direction.
+
+        Parameters
+        ----------
+        points : array_like, shape (K, 2)
+            m.
+        runout : float, optional
+            m (> 0).
+        spacing : float, optional
+            m.
+
+        Returns
+        -------
+        ContouringPath
+        """
+        pts = as_float_array(points, "points")
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
+            raise ValueError(f"points must have shape (K, 2) with K >= 2, got {pts.shape}")
+        runout = positive(runout, "runout", "m")
+        last = pts[-1] - pts[-2]
+        norm = float(np.hypot(*last))
+        if not norm > 0.0:
+            raise ValueError("the last two points coincide: the path's final direction is not determined")
+        end = pts[-1] + runout * last / norm
+        return cls(np.concatenate([pts, np.linspace(pts[-1], end, 50)[1:]]), spacing)
+
+    def point(self, s) -> np.ndarray:
+        """The path at arc length(s) ``s`` (clipped to [0, length]), m, shape ``s.shape + (2,)``."""
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        return np.stack([np.interp(s, self.s, self.p[:, 0]), np.interp(s, self.s, self.p[:, 1])], axis=-1)
+
+    def project(self, position, near: float | None = None, window: tuple = (-0.5, 2.0)) -> float:
+        """Arc length of the path's sample nearest to ``position``, m.
+
+        Parameters
+        ----------
+        position : array_like, shape (2,)
+            m.
+        near : float, optional
+            Search only ``near + window[0] <= s <= near + window[1]`` (m), so that
+            a path passing close to itself is followed in order; None: the whole path.
+        window : (float, float), optional
+            m.
+
+        Returns
+        -------
+        float
+        """
+        c = np.asarray(position, dtype=float)
+        if near is None:
+            lo, hi = 0, len(self.s)
+        else:
+            lo = int(np.searchsorted(self.s, near + window[0]))
+            hi = max(lo + 1, int(np.searchsorted(self.s, near + window[1], side="right")))
+        d2 = np.sum((self.p[lo:hi] - c) ** 2, axis=1)
+        return float(self.s[lo + int(np.argmin(d2))])
+
+
+class ContouringMPC(Controller):
+    """MPCC racer: the thrusts that carry the vehicle farthest along a path over the horizon.
+
+    A stateful policy for :func:`quad2d.simulate`, held between its samples:
+    a call at time ``t`` re-solves from the state it is given when ``t`` is at
+    least one period ``dt`` after the last solve; a call at an earlier time
+    starts a new run (progress, plan and warm start forgotten), as does
+    :meth:`reset`.  One vehicle at a time (a state of shape (6,)).
+
+    Parameters
+    ----------
+    params : Params
+        The model (one vehicle; ``F_max`` must be a number, N).
+    path : ContouringPath
+        Where the race goes (e.g. ``ContouringPath.through_gates(track)``).
+    horizon : int, optional
+        Planned samples N, 1 to :data:`MAX_HORIZON`; default 20.
+    dt : float, optional
+        Sample period, s; default 0.02.
+    substeps : int, optional
+        RK4 steps per sample in the model, 1 to 20; default 2.
+    progress : float, optional
+        Progress weight ``rho``, 1/m (the cost is dimensionless: ``rho`` per
+        metre of progress over the horizon), > 0; default 5.
+    contour, lag : float, optional
+        Weights ``q_c``, ``q_l`` on the squared contouring and lag errors, 1/m^2 (> 0); defaults 40, 40.
+    smooth : float, optional
+        Weight ``r`` on the squared change of each thrust (as a fraction of F_max) between samples (>= 0); default 0.05.
+    rate : float, optional
+        Weight ``q_w`` on the squared body rate, s/rad^2 (>= 0); default 0.002.
+    corridor : float or None, optional
+        Largest contouring error allowed in the plan, m (> 0), a hard
+        constraint; None (default): none, the weight ``contour`` alone keeps
+        the plan near the path (a hard corridor makes the problem infeasible
+        whenever the vehicle is already outside it).
+    v_max : float, optional
+        Largest progress speed, m/s (> 0); default 15.
+    ipopt_options : dict, optional
+        Overrides of :data:`DEFAULT_IPOPT_OPTIONS`.
+
+    Attributes
+    ----------
+    theta : float or None
+        Progress of the last solve, m along the path.
+    plan : ndarray, shape (N, 2), or None
+        Planned inputs ``[u1, u2]``, N.
+    predicted : ndarray, shape (N + 1, 6), or None
+        Planned states.
+    progress_plan : ndarray, shape (N + 1,), or None
+        Planned progress ``theta[k]``, m.
+    stats : dict
+        ``"solves"``, ``"solved"``, ``"fallbacks"`` (``"shifted"`` plus
+        ``"hover"``), ``"iterations"``, ``"status"`` (counts) and ``"seconds"``
+        (the wall time of each solve; for benchmarks, never for a test).
+
+    Raises
+    ------
+    ValueError
+        On malformed parameters (or no rotor limit), a path that is not a
+        ContouringPath, a weight or bound out of its range, or IPOPT options
+        that are not a dict.
+    """
+
+    def __init__(self, params: Params, path: ContouringPath, horizon: int = 20, dt: float = 0.02,
+                 substeps: int = 2, progress: float = 5.0, contour: float = 40.0, lag: float = 40.0,
+                 smooth: float = 0.05, rate: float = 0.002, corridor: float | None = None, v_max: float = 15.0,
+                 ipopt_options: dict | None = None):
+        super().__init__(params)
+        if params.F_max is None:
+            raise ValueError("ContouringMPC needs rotor limits: params.F_max must be a number (N)")
+        if not isinstance(path, ContouringPath):
+            raise ValueError(f"path must be a quad2d.race.ContouringPath, got {type(path).__name__}")
+        self.path = path
+        self.horizon = whole_number(horizon, "horizon", low=1, high=MAX_HORIZON, what=" (samples)")
+        self.substeps = whole_number(substeps, "substeps", low=1, high=20, what=" (RK4 steps per sample)")
+        self.dt = positive(dt, "dt", "s")
+        self.progress = positive(progress, "progress", "per m")
+        self.contour = positive(contour, "contour", "1/m^2")
+        self.lag = positive(lag, "lag", "1/m^2")
+        self.smooth = real_number(smooth, "smooth", "dimensionless", low=0.0)
+        self.rate = real_number(rate, "rate", "s/rad^2", low=0.0)
+        self.corridor = None if corridor is None else positive(corridor, "corridor", "m")
+        self.v_max = positive(v_max, "v_max", "m/s")
+        options = dict(DEFAULT_IPOPT_OPTIONS)
+        if ipopt_options is not None:
+            if not isinstance(ipopt_options, dict):
+                raise ValueError(f"ipopt_options must be a dict of IPOPT options, got {type(ipopt_options).__name__}")
+            options.update(ipopt_options)
+        self.ipopt_options = options
+        self._build()
+        self.stats: dict = {"solves": 0, "solved": 0, "fallbacks": 0, "shifted": 0, "hover": 0, "iterations": 0,
+                            "status": {}, "seconds": []}
+        self.reset()
+
+    def _build(self) -> None:
+        import casadi as ca
+
+        p, N, S, path = self.params, self.horizon, self.substeps, self.path
+        assert p.F_max is not None
+        h = self.dt / S
+        py = ca.interpolant("path_y", "bspline", [path.s], path.p[:, 0])
+        pz = ca.interpolant("path_z", "bspline", [path.s], path.p[:, 1])
+
+        def field(s, u1, u2):
+            a, k = u1 / p.m, p.drag / p.m
+            return ca.vertcat(s[3], s[4], s[5], -a * ca.sin(s[2]) - k * s[3], a * ca.cos(s[2]) - p.g - k * s[4],
+                              (p.l / p.I) * u2)
+
+        x, F = ca.SX.sym("x", 6), ca.SX.sym("F", 2)
+        u1, u2 = F[0] + F[1], F[0] - F[1]
+        s = x
+        for _ in range(S):
+            a = field(s, u1, u2)
+            b = field(s + 0.5 * h * a, u1, u2)
+            c = field(s + 0.5 * h * b, u1, u2)
+            e = field(s + h * c, u1, u2)
+            s = s + (h / 6.0) * (a + 2.0 * (b + c) + e)
+        step = ca.Function("step", [x, F], [s])
+        th = ca.SX.sym("theta")
+        ref = ca.vertcat(py(th), pz(th))
+        tangent = ca.jacobian(ref, th)
+        tangent = tangent / ca.sqrt(ca.sumsqr(tangent) + 1e-12)
+        pos = ca.SX.sym("C", 2)
+        err = pos - ref
+        errors = ca.Function("errors", [pos, th], [ca.dot(tangent, err), tangent[0] * err[1] - tangent[1] * err[0]])
+
+        X = ca.SX.sym("X", 6, N + 1)
+        T = ca.SX.sym("theta", N + 1)
+        U = ca.SX.sym("F", 2, N)
+        V = ca.SX.sym("v", N)
+        x0, th0, F_prev = ca.SX.sym("x0", 6), ca.SX.sym("th0"), ca.SX.sym("F_prev", 2)
+        cost = ca.SX(0.0)
+        g = [X[:, 0] - x0, T[0] - th0]
+        contour_rows = []
+        last = F_prev
+        for k in range(N):
+            g.append(step(X[:, k], U[:, k]) - X[:, k + 1])
+            g.append(T[k] + V[k] * self.dt - T[k + 1])
+            dF = (U[:, k] - last) / p.F_max
+            cost += -self.progress * V[k] * self.dt + self.smooth * ca.sumsqr(dF)
+            last = U[:, k]
+            e_l, e_c = errors(X[0:2, k + 1], T[k + 1])
+            cost += self.contour * e_c**2 + self.lag * e_l**2 + self.rate * X[5, k + 1] ** 2 * self.dt
+            contour_rows.append(e_c)
+        w = ca.vertcat(ca.vec(X), T, ca.vec(U), V)
+        nlp = {"x": w, "p": ca.vertcat(x0, th0, F_prev), "f": cost, "g": ca.vertcat(*g, *contour_rows)}
+        solver_options: dict = {"ipopt": self.ipopt_options, "print_time": False}
+        self._solver = ca.nlpsol("contouring_mpc", "ipopt", nlp, solver_options)
+        nX, nT, nU = 6 * (N + 1), N + 1, 2 * N
+        self._slices = (nX, nX + nT, nX + nT + nU)
+        inf = np.inf
+        self._lbx = np.concatenate([np.full(nX, -inf), np.full(nT, 0.0), np.zeros(nU), np.zeros(N)])
+        self._ubx = np.concatenate([np.full(nX, inf), np.full(nT, path.length), np.full(nU, float(p.F_max)),
+                                    np.full(N, self.v_max)])
+        n_eq = 6 * (N + 1) + (N + 1)
+        wide = np.inf if self.corridor is None else self.corridor
+        self._lbg = np.concatenate([np.zeros(n_eq), np.full(N, -wide)])
+        self._ubg = np.concatenate([np.zeros(n_eq), np.full(N, wide)])
+
+    # -- running -----------------------------------------------------------------------------
+
+    @property
+    def fallbacks(self) -> int:
+        """How many solves fell back (shifted plan or hover thrust), over the controller's life."""
+        return int(self.stats["fallbacks"])
+
+    def reset(self) -> None:
+        """Forget progress, plan and warm start: the next call starts a new run."""
+        self._t_solve: float | None = None
+        self.theta: float | None = None
+        self.plan: np.ndarray | None = None
+        self.predicted: np.ndarray | None = None
+        self.progress_plan: np.ndarray | None = None
+        self._held = np.zeros(2)
+        self._F_last: np.ndarray | None = None
+        self._warm: tuple | None = None
+        self._age = -1
+
+    def _guess(self, x: np.ndarray, theta: float) -> np.ndarray:
+        N = self.horizon
+        i0, i1, i2 = self._slices
+        if self._warm is not None:
+            w = self._warm[0]
+            X = w[:i0].reshape(N + 1, 6)
+            Th = w[i0:i1]
+            Fs = w[i1:i2].reshape(N, 2)
+            Vs = w[i2:]
+            X = np.vstack([X[1:], X[-1:]])
+            Th = np.concatenate([Th[1:], Th[-1:]])
+            Fs = np.vstack([Fs[1:], Fs[-1:]])
+            Vs = np.concatenate([Vs[1:], Vs[-1:]])
+            X[0], Th[0] = x, theta
+            Th = np.maximum.accumulate(np.clip(Th, theta, self.path.length))
+            return np.concatenate([X.ravel(), Th, Fs.ravel(), Vs])
+        p = self.params
+        hover = 0.5 * p.m * p.g
+        X = np.repeat(x[None], N + 1, axis=0)
+        Th = np.full(N + 1, theta)
+        F_max = p.F_max
+        assert F_max is not None  # checked in __init__
+        Fs = np.full((N, 2), min(hover, float(F_max)))
+        return np.concatenate([X.ravel(), Th, Fs.ravel(), np.zeros(N)])
+
+    def _command(self, t, x):
+        if x.shape != (6,):
+            raise ValueError(f"ContouringMPC flies one vehicle: x must have shape (6,), got {x.shape}")
+        new_run = self._t_solve is None or t < self._t_solve
+        if not new_run and t - self._t_solve < self.dt * (1.0 - _PERIOD_SLACK):
+            return self._held.copy()
+        if new_run:
+            self.reset()
+        theta = self.path.project(x[:2], near=self.theta)
+        self._held = self._solve(x.copy(), theta)
+        self._t_solve = t
+        return self._held.copy()
+
+    def _solve(self, x: np.ndarray, theta: float) -> np.ndarray:
+        N = self.horizon
+        i0, i1, i2 = self._slices
+        p = self.params
+        F_prev = self._F_last if self._F_last is not None else np.full(2, 0.5 * p.m * p.g)
+        args = {"x0": self._guess(x, theta), "p": np.concatenate([x, [theta], F_prev]), "lbx": self._lbx,
+                "ubx": self._ubx, "lbg": self._lbg, "ubg": self._ubg}
+        if self._warm is not None:
+            args["lam_x0"], args["lam_g0"] = self._warm[1], self._warm[2]
+        start = time.perf_counter()
+        result = self._solver(**args)
+        stats = self.stats
+        stats["seconds"].append(time.perf_counter() - start)
+        info = self._solver.stats()
+        status = str(info.get("return_status", "unknown"))
+        stats["solves"] += 1
+        stats["iterations"] += int(info.get("iter_count", 0))
+        stats["status"][status] = stats["status"].get(status, 0) + 1
+        w = np.array(result["x"], dtype=float).ravel()
+        self.theta = theta
+        if status in _SOLVED and np.all(np.isfinite(w)):
+            stats["solved"] += 1
+            self._warm = (w, np.array(result["lam_x"], dtype=float).ravel(),
+                          np.array(result["lam_g"], dtype=float).ravel())
+            Fs = w[i1:i2].reshape(N, 2)
+            self.plan = np.stack([Fs[:, 0] + Fs[:, 1], Fs[:, 0] - Fs[:, 1]], axis=1)
+            self.predicted = w[:i0].reshape(N + 1, 6)
+            self.progress_plan = w[i0:i1].copy()
+            self._age = 0
+            self._F_last = Fs[0].copy()
+            return self.plan[0].copy()
+        stats["fallbacks"] += 1
+        self._warm = None
+        if self.plan is not None and 0 <= self._age < N - 1:
+            stats["shifted"] += 1
+            self._age += 1
+            return self.plan[self._age].copy()
+        stats["hover"] += 1
+        self._age = -1
+        return np.array([p.m * p.g, 0.0])
+
+    def __repr__(self) -> str:
+        return (f"ContouringMPC(horizon={self.horizon}, dt={self.dt:g}, progress={self.progress:g}, "
+                f"contour={self.contour:g}, lag={self.lag:g}, path length {self.path.length:.2f} m)")
