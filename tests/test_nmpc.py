@@ -116,3 +116,33 @@ def test_more_vehicles_than_it_serves_is_a_clear_error():
     nmpc = TrackingMPC(P, reference=PATH, horizon=4)
     with pytest.raises(ValueError, match="at most"):
         nmpc.command(0.0, np.tile(nmpc.reference_state(0.0), (TrackingMPC.MAX_VEHICLES + 1, 1)))
+
+
+def test_a_sampled_reference_interpolates_states_and_holds_inputs():
+    from quad2d.control import SampledReference
+
+    t = np.array([0.0, 1.0, 3.0])
+    x = np.outer([0.0, 1.0, 5.0], np.ones(6))
+    ref = SampledReference(t, x, [[1.0, 0.0], [2.0, 0.5]])
+    xs, us = ref.states_inputs([0.5, 2.0, 3.0, 10.0])
+    assert np.allclose(xs[:, 0], [0.5, 3.0, 5.0, 5.0])
+    assert np.allclose(us, [[1.0, 0.0], [2.0, 0.5], [2.0, 0.5], [2.0, 0.5]])
+    with pytest.raises(ValueError, match="increase"):
+        SampledReference([0.0, 0.0], np.zeros((2, 6)), np.zeros((1, 2)))
+    with pytest.raises(ValueError, match="shape|must be"):
+        SampledReference([0.0, 1.0], np.zeros((3, 6)), np.zeros((1, 2)))
+
+
+def test_the_path_as_samples_gives_the_path_as_a_function():
+    """The same figure eight given as the flatness map's samples on a fine grid: the same plan, to the
+    interpolation's error."""
+    from quad2d.control import SampledReference, flat_state_and_input
+
+    t = np.arange(0.0, 2.0, 0.001)
+    xs, us = flat_state_and_input(*PATH(t), P)
+    xs[:, 2] = np.unwrap(xs[:, 2])
+    exact = TrackingMPC(P, reference=PATH, horizon=15)
+    sampled = TrackingMPC(P, reference=SampledReference(t, xs, us), horizon=15)
+    x0 = exact.reference_state(0.0) + np.array([0.2, -0.1, 0.0, 0.0, 0.0, 0.0])
+    assert np.allclose(sampled.reference_state(0.3), exact.reference_state(0.3), atol=1e-5)
+    assert np.abs(sampled.command(0.0, x0) - exact.command(0.0, x0)).max() < 1e-3 * P.weight

@@ -44,7 +44,7 @@ from .lqi import LQI
 from .lqr import LQR, default_weights, riccati_residual
 from .metrics import position_error, rms, settling_time
 from .mpc import MPC
-from .nmpc import TrackingMPC
+from .nmpc import SampledReference, TrackingMPC
 
 __all__ = [
     "Controller",
@@ -60,6 +60,7 @@ __all__ = [
     "LQI",
     "MPC",
     "TrackingMPC",
+    "SampledReference",
     "FigureEight",
     "figure_eight",
     "flat_state_and_input",

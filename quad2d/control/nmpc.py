@@ -62,7 +62,7 @@ from .linearization import linearize
 from .lqr import _weight, default_weights
 from .mpc import _PERIOD_SLACK, discretize
 
-__all__ = ["TrackingMPC", "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
+__all__ = ["TrackingMPC", "SampledReference", "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
 
 #: Longest horizon accepted, samples (the NLP has 8 N + 6 unknowns).
 MAX_HORIZON = 200
@@ -84,6 +84,56 @@ DEFAULT_IPOPT_OPTIONS = {
 _SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
+class SampledReference:
+    """A timed reference given by samples of the state and the input (e.g. an optimised lap).
+
+    Parameters
+    ----------
+    t : array_like, shape (K,)
+        Sample times, s, strictly increasing (K >= 2).
+    x : array_like, shape (K, 6)
+        States at the samples (the body angle continuous, not wrapped).
+    u : array_like, shape (K - 1, 2) or (K, 2)
+        Inputs ``[u1, u2]`` (N), each held from its sample to the next.
+
+    Notes
+    -----
+    Between samples the state is interpolated linearly and the input held;
+    before the first sample and after the last both are those of the end.
+    A lap of :func:`quad2d.race.time_optimal_transcribed` gives one with
+    ``SampledReference(lap.t, lap.x, inputs_from_thrusts(lap.F))``.
+
+    Raises
+    ------
+    ValueError
+        If the arrays are malformed, not finite, or the times do not increase.
+    """
+
+    def __init__(self, t, x, u):
+        from .._checks import as_float_array, check_finite
+
+        self.t = as_float_array(t, "t")
+        self.x = as_float_array(x, "x")
+        u = as_float_array(u, "u")
+        K = self.t.size
+        if self.t.ndim != 1 or K < 2 or self.x.shape != (K, 6) or u.ndim != 2 or u.shape[1] != 2 \
+                or len(u) not in (K - 1, K):
+            raise ValueError(f"t must be (K,), x (K, 6) and u (K - 1, 2) or (K, 2) with K >= 2; got {self.t.shape}, "
+                             f"{self.x.shape} and {u.shape}")
+        for name, arr in (("t", self.t), ("x", self.x), ("u", u)):
+            check_finite(arr, name)
+        if not np.all(np.diff(self.t) > 0.0):
+            raise ValueError("the sample times t must increase strictly")
+        self.u = u if len(u) == K else np.vstack([u, u[-1:]])
+
+    def states_inputs(self, times) -> tuple[np.ndarray, np.ndarray]:
+        """States (M, 6) and inputs (M, 2) at the times (M,), s."""
+        times = np.clip(np.asarray(times, dtype=float), self.t[0], self.t[-1])
+        x = np.stack([np.interp(times, self.t, self.x[:, j]) for j in range(6)], axis=-1)
+        k = np.clip(np.searchsorted(self.t, times, side="right") - 1, 0, len(self.t) - 1)
+        return x, self.u[k]
+
+
 class TrackingMPC(Controller):
     """Nonlinear MPC that tracks a reference path, with the rotor limits as hard bounds.
 
@@ -101,11 +151,13 @@ class TrackingMPC(Controller):
         Physical parameters of the model (one vehicle); ``params.F_max`` gives
         the rotor limits, N (None: none). Drag enters the model; the rotors'
         lag does not.
-    reference : callable
+    reference : callable or SampledReference
         The path: ``reference(t) -> (position, velocity, acceleration, jerk,
         snap)``, each of shape (2,) (m, m/s, ..., m/s^4), as for
         :class:`~quad2d.control.FlatnessTracker` (e.g.
-        :func:`~quad2d.control.figure_eight`).
+        :func:`~quad2d.control.figure_eight`), whose states and inputs the
+        flatness map gives; or a :class:`SampledReference` of states and
+        inputs (e.g. an optimised lap).
     Q : array_like, shape (6, 6) or (6,), optional
         State weight (symmetric positive semi-definite), or its diagonal;
         LQR's :func:`~quad2d.control.default_weights` by default.
@@ -173,9 +225,9 @@ class TrackingMPC(Controller):
         from scipy.linalg import solve_discrete_are
 
         super().__init__(params)
-        if not callable(reference):
+        if not (callable(reference) or isinstance(reference, SampledReference)):
             raise ValueError("reference must be a callable t -> (position, velocity, acceleration, jerk, snap), "
-                             f"e.g. figure_eight(); got {type(reference).__name__}")
+                             f"e.g. figure_eight(), or a SampledReference; got {type(reference).__name__}")
         self.reference = reference
         self.horizon = whole_number(horizon, "horizon", low=1, high=MAX_HORIZON, what=" (samples)")
         self.substeps = whole_number(substeps, "substeps", low=1, high=MAX_SUBSTEPS, what=" (RK4 steps per sample)")
@@ -206,6 +258,8 @@ class TrackingMPC(Controller):
 
     def _samples(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """The reference's states (N + 1, 6) and inputs (N + 1, 2) at ``t + k dt``, ``k = 0..N``."""
+        if isinstance(self.reference, SampledReference):
+            return self.reference.states_inputs(t + self.dt * np.arange(self.horizon + 1))
         values = []
         for k in range(self.horizon + 1):
             tk = t + k * self.dt
@@ -230,6 +284,9 @@ class TrackingMPC(Controller):
         return u
 
     def _samples_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        if isinstance(self.reference, SampledReference):
+            x, u = self.reference.states_inputs(np.array([t]))
+            return x[0], u[0]
         v = _check_derivatives(self.reference(t), f"reference({t:g})")
         if v[0].shape != (2,):
             raise ValueError(f"reference(t) must give arrays of shape (2,) for one time t, got {v[0].shape}")
