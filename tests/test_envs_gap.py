@@ -331,6 +331,27 @@ def test_the_residual_is_added_at_every_stage():
         assert (env.state[:3] - LEVEL[:3])[moved] == pytest.approx((0.5 * acc * T**2)[moved], rel=1e-9, abs=1e-15)
 
 
+@pytest.mark.parametrize("which", ["every-effect", "real_vehicle"])
+def test_the_env_flies_a_vehicle_as_the_reference_physics_does(which):
+    """quad2d.reality.fly, an independent implementation of a Vehicle's physics, on the same commands."""
+    from quad2d.reality import fly, real_vehicle
+
+    vehicle = REAL if which == "every-effect" else real_vehicle()
+    dt, substeps, steps = 0.005, 2, 80
+    env = _single(reality=vehicle, dt=dt, substeps=substeps, max_steps=1000)
+    env.reset(seed=0, options={"state": LEVEL})
+    p = vehicle.params
+    hover = p.m * p.g / p.F_max - 1.0
+    actions = hover + np.random.default_rng(6).uniform(-0.15, 0.15, (steps, 2))
+    states = [env.state]
+    for a in actions:
+        env.step(a)
+        states.append(env.state)
+    table = np.repeat(_rotor_input(actions, p.F_max), substeps, axis=0)
+    log = fly(vehicle, np.vstack([table, table[-1:]]), duration=steps * substeps * dt, dt=dt, x0=LEVEL, seed=0)
+    assert np.max(np.abs(np.array(states) - log.x[::substeps])) < 1e-12
+
+
 # -- vector == single, check_env, errors ------------------------------------------------------------------------
 
 @pytest.mark.parametrize("env_id", quad2d.envs.ENV_IDS)

@@ -49,13 +49,15 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from ..params import Params
-from ..reality import Vehicle
 from ..sensors import Sensors
+
+if TYPE_CHECKING:  # quad2d.reality is imported when reality= is given, not with the environments
+    from ..reality import Vehicle
 
 __all__ = ["Draw", "Imperfections", "Sensing", "check_range", "LAG_MAX", "DELAY_MAX", "NOISE_SCALE_MAX",
            "OBSERVATIONS", "FILTER_FORCE_SIGMA", "delay_steps"]
@@ -200,6 +202,8 @@ class Imperfections:
         self.lag: Draw | None = None
         self.delay: Draw | None = None
         if reality is not None:
+            from ..reality import Vehicle
+
             if not isinstance(reality, Vehicle):
                 raise ValueError(f"reality must be None or a quad2d.reality.Vehicle, got {type(reality).__name__}")
             given = [k for k, v in (("lag", lag), ("delay", delay), ("sensor_noise", sensor_noise)) if v is not None]
@@ -270,7 +274,7 @@ class Imperfections:
         return lag, delay, scale, bias
 
 
-def _nominal_effects(vehicle: Vehicle) -> bool:
+def _nominal_effects(vehicle: "Vehicle") -> bool:
     """Whether a vehicle's physics is its params' nominal model (lag and delay aside; sensors aside)."""
     return (vehicle.thrust_gain == (1.0, 1.0) and vehicle.com_offset == 0.0 and vehicle.drag_quadratic == 0.0
             and vehicle.battery_sag == 0.0 and vehicle.residual is None)

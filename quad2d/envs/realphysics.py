@@ -24,11 +24,15 @@ of N gives the numbers of a batch of one fed the same commands.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..params import Params
-from ..reality import Vehicle
 from .core import RATE_MAX, QuadBatch
+
+if TYPE_CHECKING:
+    from ..reality import Vehicle
 
 __all__ = ["RealBatch"]
 
@@ -62,7 +66,7 @@ class RealBatch(QuadBatch):
     """
 
     def __init__(self, n: int, params: Params, action_mode: str = "rotors", dt: float = 0.01, substeps: int = 2,
-                 max_delay_steps: int = 0, vehicle: Vehicle | None = None):
+                 max_delay_steps: int = 0, vehicle: "Vehicle | None" = None):
         super().__init__(n, params, action_mode, dt, substeps)
         self.vehicle = vehicle
         self.lag = np.zeros(self.n)
