@@ -287,6 +287,9 @@ def test_load_logs_respects_its_caps(real_logs, tmp_path):
         load_logs(path, max_samples=100)
     with pytest.raises(ValueError, match="flights"):
         load_logs(path, max_flights=1)
+    for bad in (dict(max_samples=1), dict(max_flights=True), dict(max_flights=0), dict(max_samples=2.5)):
+        with pytest.raises(ValueError, match="must be an integer"):
+            load_logs(path, **bad)
 
 
 def _npz(path, members: dict):

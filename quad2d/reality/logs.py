@@ -346,11 +346,10 @@ def load_logs(path, max_samples: int = MAX_SAMPLES, max_flights: int = MAX_FLIGH
     >>> bool(np.array_equal(load_logs(path)[0].x, log.x))
     True
     """
-    for name, value, top in (("max_samples", max_samples, MAX_SAMPLES), ("max_flights", max_flights, MAX_FLIGHTS)):
-        if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and 2 <= value <= top
-                or name == "max_flights" and value == 1):
-            raise ValueError(f"{name} must be an integer in [{1 if name == 'max_flights' else 2}, {top}], "
-                             f"got {value!r}")
+    for name, value, low, top in (("max_samples", max_samples, 2, MAX_SAMPLES),
+                                  ("max_flights", max_flights, 1, MAX_FLIGHTS)):
+        if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and low <= value <= top):
+            raise ValueError(f"{name} must be an integer in [{low}, {top}], got {value!r}")
     path = os.fspath(path)
     try:
         archive = zipfile.ZipFile(path)

@@ -25,7 +25,10 @@ quadcopter adds to the model of chapters 1-9:
 
 With every effect at its default the vehicle is the nominal model of
 ``params``.  The environments fly one with ``reality=`` (see
-:mod:`quad2d.envs`), so a policy or a controller flies it unchanged.
+:mod:`quad2d.envs`), so a policy or a controller flies it unchanged;
+:func:`quad2d.reality.fly` is the reference implementation of the physics
+(the order of the effects within a step, and the RK4 stages at which the
+quadratic drag and the residual are evaluated, are written out there).
 """
 
 from __future__ import annotations
@@ -43,7 +46,8 @@ __all__ = ["Vehicle", "Residual"]
 
 #: A residual model: ``residual(X, u) -> A``, with the states ``X`` of shape (6, N)
 #: (``y, z, phi, y_dot, z_dot, phi_dot`` in rows), the inputs ``u`` of shape (2, N)
-#: (``u1, u2`` in N) and the extra accelerations ``A`` of shape (3, N)
+#: (``u1, u2`` in N: the real ones, from the thrusts after delay, lag, gains and sag)
+#: and the extra accelerations ``A`` of shape (3, N)
 #: (``y_ddot`` and ``z_ddot`` in m/s^2, ``phi_ddot`` in rad/s^2), added to the field.
 Residual = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
@@ -82,6 +86,11 @@ class Vehicle:
     ValueError
         If ``params`` is not one vehicle's Params with a rotor limit, or an
         effect is not a finite number within its range.
+
+    See Also
+    --------
+    quad2d.reality.fly : the reference physics of a Vehicle.
+    quad2d.reality.real_vehicle : the book's "real" vehicle.
 
     Examples
     --------
