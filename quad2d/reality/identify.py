@@ -203,14 +203,17 @@ def _prepare(logs: Sequence[FlightLog], g: float, source: str, accel_noise, wind
     dt = logs[0].dt
     out: dict = {"a": [], "phi": [], "vel": [], "u": [], "rows": []}
     smooth = None
+    M = max(2, int(round(window / (2 * dt))))
+    c = savgol_kernels(M, dt)
     if source == "measured":
-        M = max(2, int(round(window / (2 * dt))))
-        c = savgol_kernels(M, dt)
-        # c2 (on positions) is the second difference of W2, c1 (on rates) the first difference of W1:
-        # the derivative filters average the per-step accelerations with these kernels.
-        W1 = -np.cumsum(c[1])[:-1] * dt             # weights on (omega_{j+1} - omega_j) / dt
-        W2 = np.cumsum(np.cumsum(c[2]))[:-2] * dt**2  # weights on (p_{j+1} - 2 p_j + p_{j-1}) / dt^2
-        smooth = W1
+        # c1 (on rates) is minus the first difference of W1, c2 (on positions) the second difference
+        # of W2: the derivative filters average the accelerations of the steps around a sample with
+        # these kernels, W1 on (omega_{j+1} - omega_j) / dt and W2 on (p_{j+1} - 2 p_j + p_{j-1}) / dt^2.
+        W1 = -np.cumsum(c[1])[:-1] * dt
+        W2 = np.cumsum(np.cumsum(c[2]))[:-2] * dt**2
+        # the second difference of the positions is the average of two steps' accelerations
+        W2_steps = 0.5 * (np.r_[W2, 0.0] + np.r_[0.0, W2])
+        smooth = np.stack([W2_steps / W2_steps.sum(), W1 / W1.sum()])
     for log in logs:
         if log.dt != dt:
             raise ValueError("every log must have the same dt")
@@ -248,10 +251,6 @@ def _prepare(logs: Sequence[FlightLog], g: float, source: str, accel_noise, wind
         out["a"].append(a)
         out["u"].append(log.u)
         out["rows"].append(rows)
-    if source == "measured":
-        # both derivative kernels as weights over the 2M steps around each sample (sum 1)
-        W2_steps = 0.5 * (np.r_[W2, 0.0] + np.r_[0.0, W2])  # triangular average of two steps
-        smooth = np.stack([W2_steps / W2_steps.sum(), W1 / W1.sum()])
     return _Data(smooth=smooth, dt=dt, **out)
 
 
@@ -267,14 +266,12 @@ def _regressors(data: _Data, flown: list) -> tuple:
             # the steps k - M .. k + M - 1 around each target sample, weighted by the filter's kernel
             Wyz, Wphi = data.smooth
             M = Wyz.size // 2
-            n = a.shape[0]
             idx = data.rows[f][:, None] + np.arange(-M, M)[None, :]
             U1, U2 = U[idx, 0], U[idx, 1]
             # the attitude varies little over a window: take it at the sample
             u1s = -(U1 @ Wyz) * np.sin(phi)
             u1c = (U1 @ Wyz) * np.cos(phi)
             u2, u1 = U2 @ Wphi, U1 @ Wphi
-            assert u2.shape == (n,)
         Ayz.append(np.concatenate([np.stack([u1s, -vel[:, 0]], 1), np.stack([u1c, -vel[:, 1]], 1)]))
         byz.append(np.concatenate([a[:, 0], a[:, 1]]))
         Aphi.append(np.stack([u2, u1], 1))
@@ -437,8 +434,8 @@ def _fit(data: _Data, lag_grid: np.ndarray, max_delay: int) -> tuple:
     return lag, int(d_best), margin
 
 
-def _estimate(data: _Data, lag: float, delay: int, mass: float, l: float) -> tuple:
-    """Estimates of theta and (F_max ratio, drag, I) and the covariance at (lag, delay)."""
+def _estimate(data: _Data, lag: float, delay: int) -> tuple:
+    """Estimates of theta, their covariance with the lag's, the residual sds and the count at (lag, delay)."""
     dt = data.dt
     flown = [flown_inputs(u, dt, lag, delay) for u in data.u]
     Ayz, byz, Aphi, bphi = _regressors(data, flown)
@@ -566,7 +563,7 @@ def identify(logs: Sequence[FlightLog], mass: float, nominal: Optional[Params] =
     def run(subset: list) -> tuple:
         data = _prepare(subset, g, source, noise, window, rng)
         lag, delay, margin = _fit(data, grid, max_steps)
-        theta, cov, sigma, n = _estimate(data, lag, delay, mass, l)
+        theta, cov, sigma, n = _estimate(data, lag, delay)
         values, sd = _physical(theta, cov, lag, mass, l, F_nom)
         return values, sd, theta, cov, sigma, n, delay, margin
 
