@@ -64,3 +64,16 @@ capstone_gate_course:
     find: "GATES[gate, 1], 0.0, 1.2, 0.0, 0.0]"
     replace: "GATES[gate, 1], 0.0, 0.5, 0.0, 0.0]"
     message: "within 6 s"
+ps5_mpc:
+  - question: q1
+    find: "E = scipy.linalg.expm(M * dt)\nA_d, B_d = E[:6, :6], E[:6, 6:]"
+    replace: "A_d, B_d = np.eye(6) + A * dt, B * dt"
+    message: "exact zero-order hold"
+  - question: q3
+    find: "Q_bar = scipy.linalg.block_diag(*([Q_d] * (N - 1) + [P_d]))"
+    replace: "Q_bar = scipy.linalg.block_diag(*([Q_d] * N))"
+    message: "terminal cost"
+  - question: q4
+    find: "lqr_peak = float(np.max(thrusts_from_inputs(u_lqr)))"
+    replace: "lqr_peak = float(u_lqr[0] / 2)"
+    message: "F1 = (u1 + u2) / 2"
