@@ -355,7 +355,7 @@ class QuadEnv(_Imperfect, gym.Env):
         Transport delay from action to rotors, s, in [0, 0.06] (rounded up to
         whole physics steps), or a range; None: none.
     sensor_noise : Sensors, float or (float, float), optional
-        Noisy sensors: a :class:`quad2d.Sensors`, or a scale in [0, 10] on
+        Noisy sensors: a :class:`quad2d.sensors.Sensors`, or a scale in [0, 10] on
         ``Sensors()``'s standard deviations (its mean gyro bias kept); the
         observation is then computed from the observed state.  None: exact.
     observation : {"state", "estimate"}
@@ -452,7 +452,7 @@ class QuadEnv(_Imperfect, gym.Env):
 
     @property
     def measurement(self) -> np.ndarray | None:
-        """The last measurement ``[y, z, phi, gyro]`` (m, m, rad, rad/s), shape (4,) (a copy); None with exact sensors."""
+        """The last measurement ``[y, z, phi, gyro]`` (m, m, rad, rad/s), shape (4,) (a copy); None if exact."""
         return None if self._sensing is None else self._sensing.measurement[0].copy()
 
     def _info(self) -> dict:

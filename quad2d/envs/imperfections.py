@@ -16,8 +16,8 @@ model with perfect state unless told otherwise.  These options add what chapters
     action mode the delay applies to the action (collective thrust and rate set-point); the onboard inner rate
     loop runs every physics step on the true rate now, and the lag then acts on the rotor thrusts it asks for.
 ``sensor_noise``
-    None, a :class:`quad2d.Sensors`, or a scale ``s`` in [0, :data:`NOISE_SCALE_MAX`] (number or range):
-    ``Sensors()`` with every standard deviation (``sigma_position``, ``sigma_angle``, ``sigma_rate``,
+    None, a :class:`quad2d.sensors.Sensors`, or a scale ``s`` in [0, :data:`NOISE_SCALE_MAX`] (number or
+    range): ``Sensors()`` with every standard deviation (``sigma_position``, ``sigma_angle``, ``sigma_rate``,
     ``bias_sigma``) and the bias walk ``bias_walk`` multiplied by ``s``; the gyro's mean bias ``gyro_bias``
     is kept at Sensors' default (0.02 rad/s) whatever ``s``.  The observation is then computed by the task from
     an *observed* state: ``y, z, phi`` from the measurement, ``phi_dot`` from the gyro (its bias not
@@ -28,9 +28,10 @@ model with perfect state unless told otherwise.  These options add what chapters
 ``observation``
     ``"state"`` (default: the observed state above) or ``"estimate"`` (needs sensor noise with a scale > 0):
     the observed state is the estimate of chapter 11's :class:`quad2d.kalman.KalmanFilter`, one per
-    sub-environment, reset per episode (initialised from the first measurement, velocities 0), run at the control
-    period: predict with the input the policy commanded over the period (``[u1, u2]``, N: in the ``"rotors"``
-    mode the action's, in the ``"rate"`` mode its collective thrust and the inner rate loop's mean ``u2``;
+    sub-environment (:class:`KalmanFilters`: its equations on stacks of matrices), reset per episode
+    (initialised from the first measurement, velocities 0), run at the control period: predict with the
+    input the policy commanded over the period (``[u1, u2]``, N: in the ``"rotors"`` mode the action's, in
+    the ``"rate"`` mode its collective thrust and the inner rate loop's mean ``u2``;
     :attr:`quad2d.envs.realphysics.RealBatch.command`), then update with the measurement.  The filter knows
     only the nominal vehicle (the env's ``params``: neither the delay, the lag nor a real vehicle's effects)
     and the sensors' noise levels; it expects step forces of :data:`FILTER_FORCE_SIGMA` times the nominal
@@ -47,7 +48,6 @@ what a single env seeded ``s + i`` draws, and an env with every option off draws
 
 from __future__ import annotations
 
-import copy
 import math
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -59,8 +59,8 @@ from ..sensors import Sensors
 if TYPE_CHECKING:  # quad2d.reality is imported when reality= is given, not with the environments
     from ..reality import Vehicle
 
-__all__ = ["Draw", "Imperfections", "Sensing", "check_range", "LAG_MAX", "DELAY_MAX", "NOISE_SCALE_MAX",
-           "OBSERVATIONS", "FILTER_FORCE_SIGMA", "delay_steps"]
+__all__ = ["Draw", "Imperfections", "Sensing", "KalmanFilters", "check_range", "LAG_MAX", "DELAY_MAX",
+           "NOISE_SCALE_MAX", "OBSERVATIONS", "FILTER_FORCE_SIGMA", "delay_steps"]
 
 #: Largest rotor time constant the ``lag=`` option accepts, s.
 LAG_MAX = 0.2
@@ -228,9 +228,9 @@ class Imperfections:
                     try:
                         self.noise = check_range(sensor_noise, "sensor_noise", NOISE_SCALE_MAX, "(a scale)")
                     except ValueError:
-                        raise ValueError(f"sensor_noise must be None, a quad2d.Sensors, or a scale: a finite number "
-                                         f"in [0, {NOISE_SCALE_MAX}] or a (low, high) pair of such numbers with "
-                                         f"low <= high, got {sensor_noise!r}") from None
+                        raise ValueError(f"sensor_noise must be None, a quad2d.sensors.Sensors, or a scale: a "
+                                         f"finite number in [0, {NOISE_SCALE_MAX}] or a (low, high) pair of such "
+                                         f"numbers with low <= high, got {sensor_noise!r}") from None
                     self.sensors = Sensors()
         if observation == "estimate" and (self.noise is None or self.noise.low <= 0.0):
             raise ValueError("observation='estimate' needs sensor noise with a scale > 0 (sensor_noise=, or "
@@ -280,6 +280,80 @@ def _nominal_effects(vehicle: "Vehicle") -> bool:
             and vehicle.battery_sag == 0.0 and vehicle.residual is None)
 
 
+class KalmanFilters:
+    """N copies of chapter 11's :class:`quad2d.kalman.KalmanFilter`, each with its own covariance, stepped at once.
+
+    The model (``Phi``, ``Gamma``, ``H``, the step forces' ``Sigma_w``, the hover input) is that of one
+    ``KalmanFilter(params, sensors, period, force_sigma)``; each sub-environment has its own estimate ``x``,
+    covariance ``Sigma`` (they start at different times) and noise levels (its episode's scale on
+    ``Sigma_v`` and on the bias walk).  :meth:`predict` and :meth:`update` are the filter's own equations
+    (Joseph form), on stacks of matrices: each sub-environment's numbers are computed alone, so they do not
+    depend on how many are stepped together.
+
+    Parameters
+    ----------
+    n : int
+        Number of filters N.
+    params : Params
+        The nominal vehicle the filters know.
+    sensors : Sensors
+        The sensors at scale 1.
+    period : float
+        Sample period, s.
+
+    Attributes
+    ----------
+    x : ndarray, shape (N, 7)
+        The estimates ``[y, z, phi, y_dot, z_dot, phi_dot, beta]``.
+    Sigma : ndarray, shape (N, 7, 7)
+        Their error covariances.
+    model : KalmanFilter
+        The filter whose model they share (force standard deviations :data:`FILTER_FORCE_SIGMA` times
+        ``m g``, ``m g``, ``m g l``).
+    """
+
+    def __init__(self, n: int, params: Params, sensors: Sensors, period: float):
+        from ..kalman import KalmanFilter
+
+        force = np.array(FILTER_FORCE_SIGMA) * params.m * params.g * np.array([1.0, 1.0, params.l])
+        self.model = KalmanFilter(params, sensors, period, force)
+        self.sensors, self.period = sensors, float(period)
+        self.x = np.zeros((n, 7))
+        self.Sigma = np.tile(self.model.Sigma0, (n, 1, 1))
+        self._Sigma_v = np.tile(self.model.Sigma_v, (n, 1, 1))
+        self._Sigma_w = np.tile(self.model.Sigma_w, (n, 1, 1))
+
+    def restart(self, index, scale) -> None:
+        """Back to the initial covariance, with the noise levels of the episodes' scales (shape (len(index),))."""
+        s = self.sensors
+        c = np.asarray(scale, dtype=float)
+        self.Sigma[index] = self.model.Sigma0
+        v = np.zeros((len(c), 4, 4))
+        v[:, range(4), range(4)] = (c[:, None] * s.sigma) ** 2
+        self._Sigma_v[index] = v
+        self._Sigma_w[index, 6, 6] = (c * s.bias_walk) ** 2 * self.period
+
+    def predict(self, index, u) -> None:
+        """:meth:`KalmanFilter.predict` of the filters ``index`` with their inputs ``u`` (len(index), 2), N."""
+        m = self.model
+        du = np.asarray(u, dtype=float) - m.u_hover
+        x = self.x[index][:, None, :]
+        self.x[index] = (x @ m.Phi.T)[:, 0] + (du[:, None, :] @ m.Gamma.T)[:, 0]
+        self.Sigma[index] = m.Phi @ self.Sigma[index] @ m.Phi.T + self._Sigma_w[index]
+
+    def update(self, index, eta) -> None:
+        """:meth:`KalmanFilter.update` of the filters ``index`` with their measurements (len(index), 4)."""
+        m = self.model
+        H = m.H
+        x, Sigma, Sigma_v = self.x[index], self.Sigma[index], self._Sigma_v[index]
+        nu = np.asarray(eta, dtype=float) - (x[:, None, :] @ H.T)[:, 0]
+        S = H @ Sigma @ H.T + Sigma_v
+        K = np.swapaxes(np.linalg.solve(S, H @ Sigma), 1, 2)  # Sigma- H^T S^-1, (k, 7, 4)
+        self.x[index] = x + (nu[:, None, :] @ np.swapaxes(K, 1, 2))[:, 0]
+        J = np.eye(7) - K @ H
+        self.Sigma[index] = J @ Sigma @ np.swapaxes(J, 1, 2) + K @ Sigma_v @ np.swapaxes(K, 1, 2)
+
+
 class Sensing:
     """What N sub-environments observe of their states: noisy measurements, and a state observed or estimated.
 
@@ -315,14 +389,9 @@ class Sensing:
         self.observed = np.zeros((n, 6))
         self._fresh = np.ones(n, dtype=bool)
         self._walk = sensors.bias_walk * math.sqrt(self.period)
-        self.filters: list = []
+        self.filter: KalmanFilters | None = None
         if observation == "estimate":
-            from ..kalman import KalmanFilter
-
-            assert params.F_max is not None
-            fs = np.array(FILTER_FORCE_SIGMA) * params.m * params.g * np.array([1.0, 1.0, params.l])
-            prototype = KalmanFilter(params, sensors, self.period, fs)
-            self.filters = [copy.deepcopy(prototype) for _ in range(n)]
+            self.filter = KalmanFilters(n, params, sensors, self.period)
 
     def restart(self, index, scale, bias) -> None:
         """New episodes for the sub-environments ``index``, with their noise scales and initial gyro biases.
@@ -335,14 +404,8 @@ class Sensing:
         self.scale[index] = scale
         self.bias[index] = bias
         self._fresh[index] = True
-        s = self.sensors
-        for j, i in enumerate(np.asarray(index).tolist()):
-            if self.filters:
-                kf = self.filters[i]
-                c = float(scale[j])
-                kf.Sigma_v = np.diag((c * s.sigma) ** 2)
-                kf.Sigma_w[6, 6] = (c * s.bias_walk) ** 2 * self.period
-                kf.reset()
+        if self.filter is not None:
+            self.filter.restart(index, scale)
 
     def sense(self, X: np.ndarray, rngs: list, index, command=None) -> None:
         """Measure the true states of the sub-environments ``index`` and update what they observe.
@@ -368,16 +431,16 @@ class Sensing:
         eta = exact + c * s.sigma * w[:, :4]
         self.bias[index] += c[:, 0] * self._walk * w[:, 4]
         fresh = self._fresh[index]
-        if self.filters:
-            for j, i in enumerate(index.tolist()):
-                kf = self.filters[i]
-                if fresh[j]:
-                    kf.x = np.array([eta[j, 0], eta[j, 1], eta[j, 2], 0.0, 0.0, eta[j, 3], 0.0])
-                else:
-                    assert command is not None
-                    kf.predict(command[i])
-                    kf.update(eta[j])
-                self.observed[i] = kf.x[:6]
+        if self.filter is not None:
+            f = self.filter
+            start, go = index[fresh], index[~fresh]
+            f.x[start] = 0.0
+            f.x[start, :3], f.x[start, 5] = eta[fresh, :3], eta[fresh, 3]
+            if go.size:
+                assert command is not None
+                f.predict(go, command[go])
+                f.update(go, eta[~fresh])
+            self.observed[index] = f.x[index, :6]
         else:
             T = self.period
             velocity = (eta[:, :2] - self.measurement[index, :2]) / T

@@ -135,8 +135,8 @@ class RealBatch(QuadBatch):
         if self._residual is not None:
             r = np.asarray(self._residual(S.copy(), np.stack([u1, u2])), dtype=float)
             if r.shape != (3, self.n) or not np.all(np.isfinite(r)):
-                raise ValueError(f"the vehicle's residual(X, u) must return finite accelerations of shape (3, {self.n}), "
-                                 f"got shape {r.shape}")
+                raise ValueError(f"the vehicle's residual(X, u) must return finite accelerations of shape "
+                                 f"(3, {self.n}), got shape {r.shape}")
             K[3:6] += r
         return K
 
