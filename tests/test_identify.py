@@ -10,8 +10,8 @@ import pytest
 from quad2d import Params
 from quad2d.actuators import Actuators
 from quad2d.sensors import Sensors
-from quad2d.reality import (ResidualModel, Vehicle, fit_residual, fly, identify, real_vehicle, record_logs,
-                            validate_residual)
+from quad2d.reality import (ResidualModel, Vehicle, fit_residual, fly, identify, nominal_vehicle, real_vehicle,
+                            record_logs, validate_residual)
 from quad2d.reality.identify import flown_inputs, savgol_kernels
 from quad2d.reality.residual import FEATURES, features, predict_open_loop, residual_data
 
@@ -164,6 +164,20 @@ def test_the_residual_model_explains_held_out_flights_and_improves_predictions(r
     assert val.one_step[1] < val.one_step[0]
     assert val.multi_step[1] < 0.5 * val.multi_step[0], val.multi_step
     assert val.n_windows == 2 * 12 and val.horizon == pytest.approx(0.5)
+
+
+def test_the_identified_vehicle_with_its_residual_replays_a_closed_loop_flight_of_the_real_one(real_setup):
+    # the same identification flight (same law, same multisine) flown by the models and by the real vehicle
+    _, _, held_out, fit, model = real_setup
+    real = held_out[0]
+
+    def gap(vehicle):
+        replay = record_logs(vehicle, 1, duration=6.0, seed=8, dt=DT)[0]
+        return float(np.sqrt(np.mean(np.sum((replay.x[:, :2] - real.x[:, :2]) ** 2, axis=1))))
+
+    nominal, identified = gap(nominal_vehicle()), gap(fit.vehicle)
+    closed = gap(dataclasses.replace(fit.vehicle, residual=model))
+    assert closed < 0.2 * min(nominal, identified), (nominal, identified, closed)
 
 
 def test_a_residual_in_the_feature_space_is_recovered_exactly():

@@ -5,9 +5,11 @@ Run ``python -m quad2d.reality._demo`` (about half a minute on one core).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from . import fit_residual, identify, real_vehicle, record_logs, validate_residual
+from . import fit_residual, identify, nominal_vehicle, real_vehicle, record_logs, validate_residual
 
 
 def main(n_flights: int = 4, duration: float = 10.0, dt: float = 0.005) -> None:
@@ -28,6 +30,13 @@ def main(n_flights: int = 4, duration: float = 10.0, dt: float = 0.005) -> None:
         print(f"  one-step velocity error {val.one_step[0]:.2e} -> {val.one_step[1]:.2e} m/s; "
               f"0.5 s open-loop position error {val.multi_step[0]:.3f} -> {val.multi_step[1]:.3f} m "
               f"({val.n_windows} windows)")
+        real = held_out[0]
+        gaps = []
+        for vehicle in (nominal_vehicle(), fit.vehicle, dataclasses.replace(fit.vehicle, residual=model)):
+            replay = record_logs(vehicle, 1, duration, seed=2, dt=dt)[0]
+            gaps.append(float(np.sqrt(np.mean(np.sum((replay.x[:, :2] - real.x[:, :2]) ** 2, axis=1)))))
+        print(f"  closed-loop replay of a held-out flight, RMS position gap: nominal {gaps[0]:.4f} m, "
+              f"identified {gaps[1]:.4f} m, identified + residual {gaps[2]:.4f} m")
 
 
 if __name__ == "__main__":
