@@ -240,6 +240,32 @@ def test_the_estimate_is_the_chapter_11_kalman_filter_run_on_the_measurements():
         assert np.allclose(env.observed_state, kf.state, rtol=0.0, atol=1e-12)
 
 
+def test_a_zero_noise_scale_sees_the_state_and_the_gyro_bias():
+    """Scale 0: exact positions and angle, the rate off by the gyro's mean bias (kept), velocities by differences."""
+    env = _single(sensor_noise=0.0)
+    env.reset(seed=2)
+    bias = Sensors().gyro_bias
+    previous = env.state
+    seen = env.observed_state
+    assert np.array_equal(seen[:3], previous[:3]) and np.all(seen[3:5] == 0.0) and seen[5] == previous[5] + bias
+    for _ in range(20):
+        env.step(env.hover_action)
+        x, seen = env.state, env.observed_state
+        assert np.array_equal(seen[:3], x[:3]) and seen[5] == x[5] + bias
+        assert np.array_equal(seen[3:5], (x[:2] - previous[:2]) / env.control_period)
+        previous = x
+
+
+def test_zero_lag_and_delay_keep_the_default_fast_path():
+    from quad2d.envs.core import QuadBatch
+
+    env = _single(lag=0.0, delay=(0.0, 0.0), action_mode="rate")
+    assert type(env.batch) is QuadBatch and not env.gap.active
+    a = _episodes(env, 200, 1)
+    b = _episodes(_single(action_mode="rate"), 200, 1)
+    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
 # -- reality ----------------------------------------------------------------------------------------------------
 
 def _episodes(env, steps, seed, actions=None):
