@@ -8,7 +8,7 @@ import pytest
 
 from quad2d import Params, simulate, thrusts_from_inputs
 from quad2d.race import builtin_track, follow
-from quad2d.race.mpcc import ContouringMPC, ContouringPath
+from quad2d.race.mpcc import MAX_VEHICLES, ContouringMPC, ContouringPath
 
 TRACK = builtin_track("loop")
 P = Params.realistic()
@@ -125,5 +125,17 @@ def test_bad_paths_and_vehicles_are_clear_errors():
     with pytest.raises(ValueError, match="F_max"):
         ContouringMPC(Params(), PATH)
     ctrl = ContouringMPC(P, PATH, horizon=5)
-    with pytest.raises(ValueError, match="one vehicle"):
-        ctrl.command(0.0, np.zeros((2, 6)))
+    with pytest.raises(ValueError, match="at most"):
+        ctrl.command(0.0, np.zeros((MAX_VEHICLES + 1, 6)))
+
+
+def test_a_batch_is_each_vehicle_on_its_own():
+    ctrl = ContouringMPC(P, PATH, horizon=8)
+    X = np.stack([X0, X0 + np.array([0.3, 0.2, 0.1, 0.0, 0.0, 0.0])])
+    both = ctrl.command(0.0, X)
+    assert ctrl.theta.shape == (2,) and ctrl.plan.shape == (2, 8, 2)
+    singles = []
+    for x in X:
+        ctrl.reset()
+        singles.append(ctrl.command(0.0, x))
+    assert np.allclose(both, np.array(singles), atol=1e-9)

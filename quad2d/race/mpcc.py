@@ -56,10 +56,13 @@ from ..control import Controller
 from ..params import Params
 from .tracks import Track
 
-__all__ = ["ContouringPath", "ContouringMPC", "MAX_HORIZON", "DEFAULT_IPOPT_OPTIONS", "MAX_PATH_POINTS"]
+__all__ = ["ContouringPath", "ContouringMPC", "MAX_HORIZON", "MAX_VEHICLES", "DEFAULT_IPOPT_OPTIONS",
+           "MAX_PATH_POINTS"]
 
 #: Longest horizon accepted, samples.
 MAX_HORIZON = 100
+#: Most vehicles one controller serves (one NLP per vehicle and sample).
+MAX_VEHICLES = 10_000
 #: Most points a path is built from.
 MAX_PATH_POINTS = 100_000
 #: IPOPT options used unless ``ipopt_options`` overrides them.
@@ -223,6 +226,21 @@ class ContouringPath:
         return float(self.s[lo + int(np.argmin(d2))])
 
 
+class _Run:
+    """One vehicle's memory between samples: its progress, last plan and warm start."""
+
+    __slots__ = ("theta", "plan", "predicted", "progress_plan", "F_last", "warm", "age")
+
+    def __init__(self):
+        self.theta: float | None = None
+        self.plan: np.ndarray | None = None
+        self.predicted: np.ndarray | None = None
+        self.progress_plan: np.ndarray | None = None
+        self.F_last: np.ndarray | None = None
+        self.warm: tuple | None = None
+        self.age = -1
+
+
 class ContouringMPC(Controller):
     """MPCC racer: the thrusts that carry the vehicle farthest along a path over the horizon.
 
@@ -230,7 +248,10 @@ class ContouringMPC(Controller):
     a call at time ``t`` re-solves from the state it is given when ``t`` is at
     least one period ``dt`` after the last solve; a call at an earlier time
     starts a new run (progress, plan and warm start forgotten), as does
-    :meth:`reset`.  One vehicle at a time (a state of shape (6,)).
+    :meth:`reset`.  A batch of states (shape (n, 6), n <= :data:`MAX_VEHICLES`)
+    is solved one vehicle at a time, each with its own progress and warm
+    start, so that it can fly the laps of a vector env through
+    :class:`quad2d.learn.ControllerPolicy`.
 
     Parameters
     ----------
@@ -265,13 +286,13 @@ class ContouringMPC(Controller):
 
     Attributes
     ----------
-    theta : float or None
+    theta : float, ndarray of shape (n,), or None
         Progress of the last solve, m along the path.
-    plan : ndarray, shape (N, 2), or None
+    plan : ndarray, shape (N, 2) or (n, N, 2), or None
         Planned inputs ``[u1, u2]``, N.
-    predicted : ndarray, shape (N + 1, 6), or None
+    predicted : ndarray, shape (N + 1, 6) or (n, N + 1, 6), or None
         Planned states.
-    progress_plan : ndarray, shape (N + 1,), or None
+    progress_plan : ndarray, shape (N + 1,) or (n, N + 1), or None
         Planned progress ``theta[k]``, m.
     stats : dict
         ``"solves"``, ``"solved"``, ``"fallbacks"`` (``"shifted"`` plus
@@ -390,22 +411,46 @@ class ContouringMPC(Controller):
         return int(self.stats["fallbacks"])
 
     def reset(self) -> None:
-        """Forget progress, plan and warm start: the next call starts a new run."""
+        """Forget progress, plans and warm starts: the next call starts a new run."""
         self._t_solve: float | None = None
-        self.theta: float | None = None
-        self.plan: np.ndarray | None = None
-        self.predicted: np.ndarray | None = None
-        self.progress_plan: np.ndarray | None = None
-        self._held = np.zeros(2)
-        self._F_last: np.ndarray | None = None
-        self._warm: tuple | None = None
-        self._age = -1
+        self._shape: tuple | None = None
+        self._runs: list[_Run] = []
+        self._held = np.zeros((0, 2))
 
-    def _guess(self, x: np.ndarray, theta: float) -> np.ndarray:
+    def _each(self, name: str, shape: tuple):
+        """A per-vehicle attribute: the one vehicle's (or None), or every vehicle's stacked (NaN where none)."""
+        if self._shape is None:
+            return None
+        values = [getattr(r, name) for r in self._runs]
+        if self._shape == (6,):
+            return values[0]
+        return np.stack([np.full(shape, np.nan) if v is None else np.asarray(v, dtype=float) for v in values])
+
+    @property
+    def theta(self):
+        """Progress at the last solve, m along the path: a float (one vehicle), shape (n,) for n, or None."""
+        return self._each("theta", ())
+
+    @property
+    def plan(self):
+        """Planned inputs ``[u1, u2]`` (N) of the last solve, shape (N, 2) or (n, N, 2), or None."""
+        return self._each("plan", (self.horizon, 2))
+
+    @property
+    def predicted(self):
+        """Planned states, shape (N + 1, 6) or (n, N + 1, 6), or None."""
+        return self._each("predicted", (self.horizon + 1, 6))
+
+    @property
+    def progress_plan(self):
+        """Planned progress ``theta[k]`` (m), shape (N + 1,) or (n, N + 1), or None."""
+        return self._each("progress_plan", (self.horizon + 1,))
+
+    def _guess(self, run: "_Run", x: np.ndarray, theta: float) -> np.ndarray:
         N = self.horizon
         i0, i1, i2 = self._slices
-        if self._warm is not None:
-            w = self._warm[0]
+        if run.warm is not None:
+            w = run.warm[0]
             X = w[:i0].reshape(N + 1, 6)
             Th = w[i0:i1]
             Fs = w[i1:i2].reshape(N, 2)
@@ -427,27 +472,35 @@ class ContouringMPC(Controller):
         return np.concatenate([X.ravel(), Th, Fs.ravel(), np.zeros(N)])
 
     def _command(self, t, x):
-        if x.shape != (6,):
-            raise ValueError(f"ContouringMPC flies one vehicle: x must have shape (6,), got {x.shape}")
-        new_run = self._t_solve is None or t < self._t_solve
+        X = x.reshape(-1, 6)
+        n = len(X)
+        if n > MAX_VEHICLES:
+            raise ValueError(f"ContouringMPC solves one NLP per vehicle and serves at most {MAX_VEHICLES} vehicles, "
+                             f"got a batch of {n}")
+        new_run = self._t_solve is None or x.shape != self._shape or t < self._t_solve
         if not new_run and t - self._t_solve < self.dt * (1.0 - _PERIOD_SLACK):
-            return self._held.copy()
+            return self._held.reshape(x.shape[:-1] + (2,)).copy()
         if new_run:
             self.reset()
-        theta = self.path.project(x[:2], near=self.theta)
-        self._held = self._solve(x.copy(), theta)
+            self._shape = x.shape
+            self._runs = [_Run() for _ in range(n)]
+        held = np.empty((n, 2))
+        for i, run in enumerate(self._runs):
+            theta = self.path.project(X[i, :2], near=run.theta)
+            held[i] = self._solve(run, X[i].copy(), theta)
         self._t_solve = t
-        return self._held.copy()
+        self._held = held
+        return held.reshape(x.shape[:-1] + (2,)).copy()
 
-    def _solve(self, x: np.ndarray, theta: float) -> np.ndarray:
+    def _solve(self, run: "_Run", x: np.ndarray, theta: float) -> np.ndarray:
         N = self.horizon
         i0, i1, i2 = self._slices
         p = self.params
-        F_prev = self._F_last if self._F_last is not None else np.full(2, 0.5 * p.m * p.g)
-        args = {"x0": self._guess(x, theta), "p": np.concatenate([x, [theta], F_prev]), "lbx": self._lbx,
+        F_prev = run.F_last if run.F_last is not None else np.full(2, 0.5 * p.m * p.g)
+        args = {"x0": self._guess(run, x, theta), "p": np.concatenate([x, [theta], F_prev]), "lbx": self._lbx,
                 "ubx": self._ubx, "lbg": self._lbg, "ubg": self._ubg}
-        if self._warm is not None:
-            args["lam_x0"], args["lam_g0"] = self._warm[1], self._warm[2]
+        if run.warm is not None:
+            args["lam_x0"], args["lam_g0"] = run.warm[1], run.warm[2]
         start = time.perf_counter()
         result = self._solver(**args)
         stats = self.stats
@@ -458,26 +511,26 @@ class ContouringMPC(Controller):
         stats["iterations"] += int(info.get("iter_count", 0))
         stats["status"][status] = stats["status"].get(status, 0) + 1
         w = np.array(result["x"], dtype=float).ravel()
-        self.theta = theta
+        run.theta = theta
         if status in _SOLVED and np.all(np.isfinite(w)):
             stats["solved"] += 1
-            self._warm = (w, np.array(result["lam_x"], dtype=float).ravel(),
-                          np.array(result["lam_g"], dtype=float).ravel())
+            run.warm = (w, np.array(result["lam_x"], dtype=float).ravel(),
+                        np.array(result["lam_g"], dtype=float).ravel())
             Fs = w[i1:i2].reshape(N, 2)
-            self.plan = np.stack([Fs[:, 0] + Fs[:, 1], Fs[:, 0] - Fs[:, 1]], axis=1)
-            self.predicted = w[:i0].reshape(N + 1, 6)
-            self.progress_plan = w[i0:i1].copy()
-            self._age = 0
-            self._F_last = Fs[0].copy()
-            return self.plan[0].copy()
+            run.plan = np.stack([Fs[:, 0] + Fs[:, 1], Fs[:, 0] - Fs[:, 1]], axis=1)
+            run.predicted = w[:i0].reshape(N + 1, 6)
+            run.progress_plan = w[i0:i1].copy()
+            run.age = 0
+            run.F_last = Fs[0].copy()
+            return run.plan[0].copy()
         stats["fallbacks"] += 1
-        self._warm = None
-        if self.plan is not None and 0 <= self._age < N - 1:
+        run.warm = None
+        if run.plan is not None and 0 <= run.age < N - 1:
             stats["shifted"] += 1
-            self._age += 1
-            return self.plan[self._age].copy()
+            run.age += 1
+            return run.plan[run.age].copy()
         stats["hover"] += 1
-        self._age = -1
+        run.age = -1
         return np.array([p.m * p.g, 0.0])
 
     def __repr__(self) -> str:
