@@ -65,7 +65,10 @@ Where the accelerations come from
   ``phi_ddot`` is the first Savitzky-Golay derivative of the gyro (its bias,
   nearly constant, drops out).  The regressors are smoothed by the kernel the
   derivative filter applies to the accelerations, so both sides see the same
-  filter.  The smoothed noise is coloured: prefer ``bootstrap_sd`` there.
+  filter.  The smoothed noise is coloured, so the white-noise
+  ``standard_errors`` are then off by large factors, in either direction (the
+  second derivative's noise is mostly at high frequency, where the regressors
+  have little): use ``bootstrap_sd`` there.
 """
 
 from __future__ import annotations
