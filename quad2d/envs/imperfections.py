@@ -310,10 +310,21 @@ class KalmanFilters:
     model : KalmanFilter
         The filter whose model they share (force standard deviations :data:`FILTER_FORCE_SIGMA` times
         ``m g``, ``m g``, ``m g l``).
+
+    Raises
+    ------
+    ModuleNotFoundError
+        Without SciPy (the filter's discretisation needs it; the ``envs`` extra does not install it).
     """
 
     def __init__(self, n: int, params: Params, sensors: Sensors, period: float):
         from ..kalman import KalmanFilter
+
+        try:  # the filter's exact discretisation (quad2d.kalman.discretize) is SciPy's expm
+            import scipy.linalg  # noqa: F401
+        except ImportError:
+            raise ModuleNotFoundError("observation='estimate' needs SciPy for the Kalman filter's discretisation "
+                                      "(pip install scipy, or the quad2d[book] extra)") from None
 
         force = np.array(FILTER_FORCE_SIGMA) * params.m * params.g * np.array([1.0, 1.0, params.l])
         self.model = KalmanFilter(params, sensors, period, force)
