@@ -37,7 +37,15 @@ model with perfect state unless told otherwise.  These options add what chapters
     and the sensors' noise levels; it expects step forces of :data:`FILTER_FORCE_SIGMA` times the nominal
     weight (and ``m g l`` for the torque).
 ``reality``
-    A :class:`quad2d.reality.Vehicle`: the env flies that vehicle, see :mod:`quad2d.envs.realphysics`.
+    A :class:`quad2d.reality.Vehicle`: the env flies that vehicle (:mod:`quad2d.envs.realphysics`): its
+    ``params`` (m, I, l, g, F_max, linear drag, lag) for the physics, the termination and the action's map
+    (through its ``F_max``), its effects per physics step, its ``delay`` and its ``sensors`` (as
+    ``sensor_noise``, scale 1).  Not together with ``lag=``, ``delay=`` or ``sensor_noise=`` (a ValueError:
+    the vehicle carries its own).  With ``domain_randomisation=`` the episodes' vehicles are drawn around the
+    vehicle's params (its m, I, F_max times the factors; the linear drag drawn from its range, as always);
+    every effect stays the vehicle's.  The env's ``params`` remain the nominal model, what the Kalman filter
+    knows.  A vehicle with no effect, no lag, no delay and no sensors flies the default fast path: the env
+    is then that of ``params=vehicle.params``, bit for bit.
 
 Draws, per episode and per generator, after the start, the vehicle and the gust: ``rng.random()`` for each of
 ``lag``, ``delay``, ``sensor_noise`` given as a range (in that order), then ``rng.standard_normal()`` for the
