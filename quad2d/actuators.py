@@ -135,7 +135,8 @@ class Actuators:
         h = t_next - t
         with np.errstate(divide="ignore", invalid="ignore"):
             decay = np.where(lag > 0.0, np.exp(-h / np.where(lag > 0.0, lag, 1.0)), 0.0)
-            mean = np.where(lag > 0.0, (1.0 - decay) * np.where(lag > 0.0, lag, 1.0) / h, 1.0) if h > 0 else 0.0
+            # a rotor without lag flies its command: the gap to it counts for nothing
+            mean = np.where(lag > 0.0, (1.0 - decay) * np.where(lag > 0.0, lag, 1.0) / h, 0.0) if h > 0 else 0.0
         gap = self.thrust - target
         flown = target + gap * mean if h > 0 else np.where(lag > 0.0, self.thrust, target)
         self.thrust = target + gap * decay

@@ -143,3 +143,12 @@ def test_a_bad_delay_or_lag_is_refused(bad):
     if not isinstance(bad, (str, list)):
         with pytest.raises(ValueError, match=r"Params\.lag must be a finite number >= 0 \(s\)"):
             Params(lag=bad)
+
+
+def test_a_vehicle_without_lag_in_a_batch_with_lag_flies_its_command():
+    """Per-vehicle lags [0, 0.1]: the first vehicle's rotors give each command as it is issued, on time."""
+    from quad2d.actuators import Actuators
+
+    act = Actuators(0.0, np.array([0.0, 0.1]), 0.0)
+    flown = [act.applied(0.01 * k, 0.01 * (k + 1), np.full((2, 2), float(k)))[0, 0] for k in range(4)]
+    assert flown == [0.0, 1.0, 2.0, 3.0]
