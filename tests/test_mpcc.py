@@ -139,3 +139,14 @@ def test_a_batch_is_each_vehicle_on_its_own():
         ctrl.reset()
         singles.append(ctrl.command(0.0, x))
     assert np.allclose(both, np.array(singles), atol=1e-9)
+
+
+def test_a_start_beside_the_run_out_is_taken_for_the_beginning():
+    """On the loop the path's run-out past the last gate passes by the start: a start off the nominal one
+    (as the env's start noise gives) is projected near the path's beginning, and the lap is raced in order."""
+    x0 = X0 + np.array([0.05, -0.09, -0.09, 0.0, 0.0, 0.0])
+    ctrl = ContouringMPC(P, PATH, horizon=20)
+    assert PATH.project(x0[:2]) > PATH.gate_s[-1]  # the whole path's nearest point lies on the run-out
+    traj = simulate(x0, ctrl, np.arange(0.0, 2.2, 0.01), P, method="rk4")
+    log = follow(TRACK, traj.t, traj.x, P.l)
+    assert bool(log.finished[0])

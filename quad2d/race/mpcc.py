@@ -32,7 +32,8 @@ optionally ``|e_c[k]| <= corridor`` (a tube about the path) and
 ``theta[k] <= length``.  The progress weight ``rho`` trades speed against
 accuracy: the larger, the faster and the wider.  At every sample ``theta[0]``
 is the measured vehicle's projection on the path (searched near the last one,
-so a path that crosses itself is followed in order), and the plan is solved by
+and near the path's beginning at the start of a run, so a path that crosses
+itself is followed in order), and the plan is solved by
 IPOPT warm started from the last one shifted.
 
 When IPOPT does not return a solution the controller falls back to the next
@@ -486,7 +487,9 @@ class ContouringMPC(Controller):
             self._runs = [_Run() for _ in range(n)]
         held = np.empty((n, 2))
         for i, run in enumerate(self._runs):
-            theta = self.path.project(X[i, :2], near=run.theta)
+            # a new run starts at the path's beginning: a lap whose run-out passes by the start must not
+            # be taken for its end
+            theta = self.path.project(X[i, :2], near=0.0 if run.theta is None else run.theta)
             held[i] = self._solve(run, X[i].copy(), theta)
         self._t_solve = t
         self._held = held
