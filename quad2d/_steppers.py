@@ -8,7 +8,7 @@ input ``u``, disturbance ``d`` and wind ``w`` held (component tuples, see
 
 * :func:`fixed_stepper` - one step of a fixed-step rule
   (:data:`quad2d.integrators.METHODS`) on the vector field of
-  :func:`quad2d.dynamics._field`, rebuilt only when an input changes;
+  :func:`quad2d.dynamics.vector_field`, rebuilt only when an input changes;
 * :func:`interval_stepper` - an adaptive SciPy solve of the interval
   (:mod:`quad2d.adaptive`).
 

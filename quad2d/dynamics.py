@@ -32,17 +32,19 @@ import numpy as np
 from ._checks import as_input, as_float_array, check_batch_params, check_finite, check_last_axis, check_params
 from .params import Params
 
-__all__ = ["dynamics", "inputs_from_thrusts", "thrusts_from_inputs", "saturate"]
+__all__ = ["dynamics", "inputs_from_thrusts", "thrusts_from_inputs", "saturate", "vector_field", "rhs", "clip_thrusts"]
 
 _DEFAULT = Params()
 
 
-def _field(u, params, d=None, w=None, sin=np.sin, cos=np.cos):
+def vector_field(u, params, d=None, w=None, sin=np.sin, cos=np.cos):
     """The vector field ``x -> f(x, u)`` for an input held fixed: the model's physics.
 
     This is the one place where the equations of motion are written; every
-    other function (:func:`dynamics`, the integrators of :func:`quad2d.simulate`)
-    evaluates them through it.  The terms that only depend on the input are
+    other function (:func:`dynamics`, the integrators of :func:`quad2d.simulate`,
+    the environments, the learners' differentiable model) evaluates them
+    through it.  It checks nothing (a kernel for inner loops): give it what
+    :func:`dynamics` would accept.  The terms that only depend on the input are
     computed once, so a step that evaluates the field several times (RK4: four)
     pays for them once.
 
@@ -91,14 +93,35 @@ def _field(u, params, d=None, w=None, sin=np.sin, cos=np.cos):
     return f
 
 
+_field = vector_field  # the name the package's core modules use
+
+
 def _scalar_field(u, params, d=None, w=None):
-    """:func:`_field` for one vehicle whose components are Python floats."""
-    return _field(u, params, d, w, math.sin, math.cos)
+    """:func:`vector_field` for one vehicle whose components are Python floats."""
+    return vector_field(u, params, d, w, math.sin, math.cos)
 
 
-def _rhs(x: np.ndarray, u: np.ndarray, params: Params, d=None, w=None) -> np.ndarray:
-    """f(x, u) on arrays without input checks; x (..., 6), u (..., 2), broadcasting."""
-    comps = _field(
+def rhs(x: np.ndarray, u: np.ndarray, params: Params, d=None, w=None) -> np.ndarray:
+    """``f(x, u)`` on arrays, without input checks: :func:`dynamics`'s kernel.
+
+    Parameters
+    ----------
+    x : ndarray, shape (..., 6)
+        States ``[y, z, phi, y_dot, z_dot, phi_dot]`` (m, m, rad, m/s, m/s, rad/s).
+    u : ndarray, shape (..., 2)
+        Inputs ``[u1, u2]``, N (broadcasting with ``x``).
+    params : Params
+    d : ndarray, shape (..., 3), optional
+        External force and torque ``[d_y, d_z, d_phi]`` (N, N, N m).
+    w : ndarray, shape (..., 2), optional
+        Wind ``[w_y, w_z]``, m/s.
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+        The time derivative of the state.
+    """
+    comps = vector_field(
         tuple(np.moveaxis(u, -1, 0)),
         params,
         None if d is None else tuple(np.moveaxis(d, -1, 0)),
@@ -233,8 +256,24 @@ def thrusts_from_inputs(u) -> tuple[np.ndarray, np.ndarray]:
     return 0.5 * (u[..., 0] + u[..., 1]), 0.5 * (u[..., 0] - u[..., 1])
 
 
-def _saturate(u: np.ndarray, F_max) -> np.ndarray:
-    """:func:`saturate` without checks, for (..., 2) float arrays."""
+_rhs = rhs  # the name the package's core modules use
+
+
+def clip_thrusts(u: np.ndarray, F_max) -> np.ndarray:
+    """:func:`saturate` without checks, for (..., 2) float arrays: each rotor's thrust clipped to ``[0, F_max]``.
+
+    Parameters
+    ----------
+    u : ndarray, shape (..., 2)
+        Inputs ``[u1, u2]``, N.
+    F_max : float, ndarray or None
+        Rotor limit, N (per vehicle: shape broadcasting with ``u[..., 0]``); None: no limit.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        The inputs the rotors give, N (``u`` itself where both rotors can give it).
+    """
     if F_max is None:
         return u
     F1 = 0.5 * (u[..., 0] + u[..., 1])
@@ -244,6 +283,9 @@ def _saturate(u: np.ndarray, F_max) -> np.ndarray:
     # G1 + G2, G1 - G2 would round it in the last bit.
     inside = (G1 == F1) & (G2 == F2)
     return np.where(inside[..., None], u, np.stack([G1 + G2, G1 - G2], axis=-1))
+
+
+_saturate = clip_thrusts  # the name the package's core modules use
 
 
 def saturate(u, params: Params = _DEFAULT) -> np.ndarray:

@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 import quad2d.envs
 from quad2d import Params
 from quad2d.control._base import _allocate
-from quad2d.dynamics import _field, _saturate
+from quad2d.dynamics import clip_thrusts as _saturate, vector_field as _field
 from quad2d.envs import RATE_MAX, QuadBatch
 from quad2d.envs.core import FLOAT_TRIG_EXACT
 from quad2d.integrators import rk4_step

@@ -17,7 +17,7 @@ import numpy as np
 from .._checks import as_float_array, as_input, as_states, check_finite, check_params, real_number
 from ..params import Params
 
-from ..dynamics import _saturate
+from ..dynamics import clip_thrusts
 
 __all__ = ["Controller", "allocate", "wrap_angle", "hover_input"]
 
@@ -243,7 +243,7 @@ class Controller:
     def _limited(self, t: float, x: np.ndarray) -> np.ndarray:
         """The law's command limited to the rotors, for a checked float t and x."""
         F_max = self.params.F_max
-        return _saturate(_allocate(self._command(t, x), F_max), F_max)
+        return clip_thrusts(_allocate(self._command(t, x), F_max), F_max)
 
     @property
     def _unchecked(self):

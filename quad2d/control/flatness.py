@@ -42,7 +42,7 @@ from .._checks import positive_number as positive
 from ._base import Controller, check_target, wrap_angle
 from .cascaded import MIN_LIFT
 
-__all__ = ["FigureEight", "figure_eight", "flat_state_and_input", "FlatnessTracker"]
+__all__ = ["FigureEight", "figure_eight", "flat_state_and_input", "FlatnessTracker", "flat_terms", "angle_terms"]
 
 _DERIVATIVES = ("position", "velocity", "acceleration", "jerk", "snap")
 
@@ -145,16 +145,44 @@ def figure_eight(amplitude: float = 2.0, period: float = 8.0, center=(0.0, 2.0))
     return FigureEight(amplitude, period, (float(c[0]), float(c[1])))
 
 
-def _flat_terms(vel, acc, jerk, snap, params):
-    """Thrust per unit mass f and its first two derivatives, each (..., 2)."""
+def flat_terms(vel, acc, jerk, snap, params):
+    """The thrust per unit mass ``f = a + g e_z + (c / m) v`` a path needs, and its first two time derivatives.
+
+    No input checks (a kernel of :func:`flat_state_and_input` and of the racing planner).
+
+    Parameters
+    ----------
+    vel, acc, jerk, snap : ndarray, shape (..., 2)
+        The path's velocity, acceleration, jerk and snap, m/s, m/s^2, m/s^3, m/s^4.
+    params : Params
+        ``m``, ``g`` and ``drag`` (still air).
+
+    Returns
+    -------
+    f, f_dot, f_ddot : ndarray, shape (..., 2)
+        m/s^2, m/s^3, m/s^4.
+    """
     k = params.drag / params.m
     f = acc + k * vel
     f = np.stack([f[..., 0], f[..., 1] + params.g], axis=-1)
     return f, jerk + k * acc, snap + k * jerk
 
 
-def _angle_terms(f, f_dot, f_ddot):
-    """phi, phi_dot, phi_ddot of the direction of f (rad, rad/s, rad/s^2)."""
+def angle_terms(f, f_dot, f_ddot):
+    """The body angle that points the thrust along ``f``, and its first two time derivatives.
+
+    No input checks; ``f`` must not vanish.
+
+    Parameters
+    ----------
+    f, f_dot, f_ddot : ndarray, shape (..., 2)
+        Thrust per unit mass and its derivatives (:func:`flat_terms`), m/s^2, m/s^3, m/s^4.
+
+    Returns
+    -------
+    phi, phi_dot, phi_ddot : ndarray, shape (...)
+        rad (``atan2(-f_y, f_z)``, in ``(-pi, pi]``), rad/s, rad/s^2.
+    """
     fy, fz = f[..., 0], f[..., 1]
     n2 = fy * fy + fz * fz
     phi = np.arctan2(-fy, fz)
@@ -230,14 +258,14 @@ def flat_state_and_input(position, velocity, acceleration, jerk, snap, params: P
 
 def _flat_map(pos, vel, acc, jerk, snap, params):
     """:func:`flat_state_and_input` without the input checks."""
-    f, f_dot, f_ddot = _flat_terms(vel, acc, jerk, snap, params)
+    f, f_dot, f_ddot = flat_terms(vel, acc, jerk, snap, params)
     norm = np.hypot(f[..., 0], f[..., 1])
     if np.any(norm <= 1e-9 * params.g):
         raise ValueError(
             "the path needs zero thrust (free fall, acceleration -g e_z) somewhere, "
             "where the body angle is not determined"
         )
-    phi, phi_dot, phi_ddot = _angle_terms(f, f_dot, f_ddot)
+    phi, phi_dot, phi_ddot = angle_terms(f, f_dot, f_ddot)
     x = np.concatenate([pos, phi[..., None], vel, phi_dot[..., None]], axis=-1)
     u = np.stack([params.m * norm, (params.I / params.l) * phi_ddot], axis=-1)
     return x, u

@@ -4,9 +4,9 @@
 once by one control period: the action is turned into rotor inputs (one of
 the :data:`ACTION_MODES`) and the state is integrated over ``substeps`` RK4
 steps of ``dt`` each with the model's own equations
-(:func:`quad2d.dynamics._field`) and one-step rule
+(:func:`quad2d.dynamics.vector_field`) and one-step rule
 (:data:`quad2d.integrators.METHODS`), the rotor limits applied by
-:func:`quad2d.dynamics._saturate`.  There is no second copy of the equations
+:func:`quad2d.dynamics.clip_thrusts`.  There is no second copy of the equations
 and no Python loop over the vehicles: a single vehicle is the case N = 1.
 
 Action modes (each component in [-1, 1]):
@@ -24,12 +24,12 @@ Action modes (each component in [-1, 1]):
 
 External force and torque: :attr:`QuadBatch.d`, ``None`` (none) or an (N, 3)
 array of ``[d_y, d_z, d_phi]`` per vehicle (N, N, N m), is added in the field
-(:func:`quad2d.dynamics._field`) over the whole next control period; the
+(:func:`quad2d.dynamics.vector_field`) over the whole next control period; the
 environments set it from their gusts (:mod:`quad2d.envs.base`) before each step.
 
 Speed: :meth:`QuadBatch.advance` evaluates the same floating-point operations,
 in the same order, as :func:`quad2d.integrators.rk4_step` on
-:func:`quad2d.dynamics._field` (the two are compared bit for bit in the
+:func:`quad2d.dynamics.vector_field` (the two are compared bit for bit in the
 tests), but on a (6, N) state array with in-place operations into buffers
 kept from step to step, the field's coefficients (``l / I``, ``drag / m``)
 cached until the parameters change, and ``sin(phi), cos(phi)`` of the present
@@ -373,7 +373,7 @@ class QuadBatch:
         self._coefficients()
 
     def _coefficients(self) -> None:
-        """Cache what the field needs of the parameters (the same numbers :func:`quad2d.dynamics._field` forms)."""
+        """Cache what the field needs of the parameters (the same numbers :func:`quad2d.dynamics.vector_field` forms)."""
         p, c = self.nominal, self._columns
         m: Any
         I: Any
@@ -419,7 +419,7 @@ class QuadBatch:
     # -- the step ----------------------------------------------------------------------------
 
     def _slope(self, S: np.ndarray, K: np.ndarray, field: tuple, trig=None) -> None:
-        """``K = f(S)``, the model's field (:func:`quad2d.dynamics._field`) on a (6, N) state, in place."""
+        """``K = f(S)``, the model's field (:func:`quad2d.dynamics.vector_field`) on a (6, N) state, in place."""
         neg_a, a, phi_ddot, dy, dz = field
         if trig is None:
             sin_phi, cos_phi = np.sin(S[2], out=self._r1), np.cos(S[2], out=self._r2)
@@ -514,7 +514,7 @@ class QuadBatch:
             F1, F2 = (a0 + 1.0) * half_F_max, (a1 + 1.0) * half_F_max
             u1, u2 = F1 + F2, F1 - F2
 
-        def f(q, w_y, w_z, neg_acc, acc):  # the field's accelerations (quad2d.dynamics._field) on floats
+        def f(q, w_y, w_z, neg_acc, acc):  # the field's accelerations (quad2d.dynamics.vector_field) on floats
             yd = neg_acc * _fsin(q)
             zd = acc * _fcos(q) - g
             if has_drag:

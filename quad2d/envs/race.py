@@ -52,7 +52,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from ..race.gates import _crossings, _post_contacts
+from ..race.gates import gate_crossings, swept_post_contacts
 from ..race.tracks import Track, builtin_track
 from .base import QuadEnv, QuadVectorEnv, _episode_steps
 
@@ -96,8 +96,8 @@ def _race_rules(track: Track, g: dict, x0, x1, tips0, tips1, next_gate) -> tuple
     gate arrays and the tips every control step.
     """
     n = x0.shape[0]
-    forward, _, s = _crossings(g, x0[:, :2], x1[:, :2])
-    contact = _post_contacts(g, tips0, tips1, track.post_radius).any(axis=1)
+    forward, _, s = gate_crossings(g, x0[:, :2], x1[:, :2])
+    contact = swept_post_contacts(g, tips0, tips1, track.post_radius).any(axis=1)
     nxt = next_gate.astype(int).copy()
     passed = np.zeros(n, dtype=int)
     since = np.full(n, -1.0)

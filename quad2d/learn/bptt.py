@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._threads import one_blas_thread
-from ..dynamics import _field
+from ..dynamics import vector_field as _field
 from .._checks import whole_number
 from ._validate import check_fields, check_training_memory, episode_steps, learner_args
 from .adam import Adam

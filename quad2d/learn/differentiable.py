@@ -1,6 +1,6 @@
 """The simulator's derivatives, in closed form: what backpropagation through time needs.
 
-For the model ``x_dot = f(x, u)`` of :func:`quad2d.dynamics._field` (no wind or
+For the model ``x_dot = f(x, u)`` of :func:`quad2d.dynamics.vector_field` (no wind or
 disturbance; linear drag ``k = drag / m``; ``a = u1 / m``),
 
     f = (y_dot, z_dot, phi_dot, -a sin(phi) - k y_dot, a cos(phi) - g - k z_dot, (l / I) u2),
@@ -14,7 +14,7 @@ the only non-constant entries of the Jacobians are
 Reverse mode needs vector-Jacobian products (a row vector ``g`` times the
 Jacobian), :func:`field_vjp`; :func:`rk4_vjp` chains them through the four
 stages of one RK4 step (the stages are recomputed with the model's own
-``_field`` and ``rk4_step``, nothing is written twice).  States are tuples of
+``vector_field`` and ``rk4_step``, nothing is written twice).  States are tuples of
 six (N,) arrays, as in :mod:`quad2d.integrators`.
 """
 
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..dynamics import _field
+from ..dynamics import vector_field
 
 __all__ = ["field_vjp", "rk4_vjp", "field_jacobians"]
 
@@ -110,7 +110,7 @@ def rk4_vjp(x, u, params, dt: float, lam) -> tuple:
     g_u : tuple of 2 arrays (N,)
         Gradient with respect to the input.
     """
-    f = _field(u, params)
+    f = vector_field(u, params)
     h = 0.5 * dt
     k1 = f(x)
     s2 = _axpy(x, h, k1)

@@ -30,7 +30,8 @@ import numpy as np
 from .._checks import as_float_array, check_finite, positive_number
 from .tracks import Track
 
-__all__ = ["rotor_tips", "crossings", "post_contacts", "race_step", "follow", "RaceLog"]
+__all__ = ["rotor_tips", "crossings", "post_contacts", "race_step", "follow", "RaceLog", "gate_crossings",
+           "swept_post_contacts"]
 
 
 def _cross(a, b):
@@ -77,8 +78,26 @@ def rotor_tips(x, l: float):
     return c + arm, c - arm
 
 
-def _crossings(g, c0, c1):
-    """Forward crossings of each gate's opening by the centre's path: (N, G) bool and fraction."""
+def gate_crossings(g, c0, c1):
+    """Crossings of each gate's opening by the centre's straight path over one step, without input checks.
+
+    The kernel of :func:`crossings`, :func:`race_step` and the racing environment.
+
+    Parameters
+    ----------
+    g : dict
+        The track's gate arrays (:meth:`Track.arrays <quad2d.race.Track.arrays>`): ``center``,
+        ``normal``, ``tangent`` (G, 2) and ``half_width`` (G,), m.
+    c0, c1 : ndarray, shape (N, 2)
+        Centres of the vehicles at the step's start and end, m.
+
+    Returns
+    -------
+    forward, backward : ndarray of bool, shape (N, G)
+        The path crosses the opening along the gate's normal (or against it).
+    s : ndarray, shape (N, G)
+        Fraction of the step at which the path meets the gate's line, in [0, 1].
+    """
     rel0 = c0[:, None, :] - g["center"]  # (N, G, 2)
     rel1 = c1[:, None, :] - g["center"]
     d0, d1 = _dot(rel0, g["normal"]), _dot(rel1, g["normal"])
@@ -144,12 +163,26 @@ def _swept_hits(p, a0, b0, a1, b1, radius):
     return hit | (near <= radius)
 
 
-def _post_contacts(g, tips0, tips1, radius):
-    """(N, G) bool: the swept arm touches a post of the gate.
+def swept_post_contacts(g, tips0, tips1, radius):
+    """Whether each vehicle's arm, swept over one step, touches a post of each gate; no input checks.
 
+    The kernel of :func:`post_contacts`, :func:`race_step` and the racing environment.
     Every point of the swept arm is within l of the centre's path (the
     interpolated arm is never longer than l), so only the posts within
     ``l + radius`` of that path need the full test.
+
+    Parameters
+    ----------
+    g : dict
+        The track's gate arrays; ``posts`` (G, 2, 2), m.
+    tips0, tips1 : tuple of 2 ndarrays, shape (N, 2)
+        The rotor tips at the step's start and end (:func:`rotor_tips`), m.
+    radius : float
+        Post radius, m.
+
+    Returns
+    -------
+    ndarray of bool, shape (N, G)
     """
     n, G = tips0[0].shape[0], g["posts"].shape[0]
     c0, c1 = 0.5 * (tips0[0] + tips0[1]), 0.5 * (tips1[0] + tips1[1])
@@ -194,7 +227,7 @@ def crossings(track: Track, x0, x1):
     """
     _check_track(track)
     x0, x1, batch = _pair_of_states(x0, x1)
-    fwd, bwd, s = _crossings(track.arrays(), x0[:, :2], x1[:, :2])
+    fwd, bwd, s = gate_crossings(track.arrays(), x0[:, :2], x1[:, :2])
     G = track.n_gates
     return fwd.reshape(*batch, G), bwd.reshape(*batch, G), s.reshape(*batch, G)
 
@@ -218,7 +251,7 @@ def post_contacts(track: Track, x0, x1, l: float):
     """
     _check_track(track)
     x0, x1, batch = _pair_of_states(x0, x1)
-    hits = _post_contacts(track.arrays(), rotor_tips(x0, l), rotor_tips(x1, l), track.post_radius)
+    hits = swept_post_contacts(track.arrays(), rotor_tips(x0, l), rotor_tips(x1, l), track.post_radius)
     return hits.reshape(*batch, track.n_gates)
 
 
@@ -254,8 +287,8 @@ def race_step(track: Track, x0, x1, l: float, next_gate):
         raise ValueError(f"next_gate must be whole numbers in [0, {track.n_gates}), one per vehicle, shape ({n},)")
     g = track.arrays()
     tips0, tips1 = rotor_tips(x0, l), rotor_tips(x1, l)
-    forward, _, s = _crossings(g, x0[:, :2], x1[:, :2])
-    contact = _post_contacts(g, tips0, tips1, track.post_radius).any(axis=1)
+    forward, _, s = gate_crossings(g, x0[:, :2], x1[:, :2])
+    contact = swept_post_contacts(g, tips0, tips1, track.post_radius).any(axis=1)
     # Gates in order: the next one, then (later in the same step) the one after, ...
     nxt = nxt.astype(int).copy()
     passed = np.zeros(n, dtype=int)
@@ -356,7 +389,7 @@ def follow(track: Track, t, x, l: float) -> RaceLog:
         if not alive.any():
             break
         new_next, passed, crashed = race_step(track, xs[i], xs[i + 1], l, nxt)
-        _, _, s = _crossings(g, xs[i][:, :2], xs[i + 1][:, :2])
+        _, _, s = gate_crossings(g, xs[i][:, :2], xs[i + 1][:, :2])
         for k in np.flatnonzero(alive & (passed > 0)):
             for j in range(passed[k]):
                 gate = (nxt[k] + j) % track.n_gates

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import check_params, positive_number
-from ..control.flatness import _angle_terms, _flat_terms
+from ..control.flatness import angle_terms, flat_terms
 from ..params import Params
 from .path import GatePath, _basis, hermite9
 from .tracks import Track
@@ -66,11 +66,11 @@ def flat_thrusts(derivatives, params: Params):
         Thrust per unit mass ``|f|``, m/s^2 (near 0: free fall, where the angle is undetermined).
     """
     pos, vel, acc, jerk, snap = derivatives
-    f, f_dot, f_ddot = _flat_terms(vel, acc, jerk, snap, params)
+    f, f_dot, f_ddot = flat_terms(vel, acc, jerk, snap, params)
     norm = np.hypot(f[..., 0], f[..., 1])
     safe = np.where(norm > 1e-6, 1.0, 0.0)[..., None] * f + np.where(norm > 1e-6, 0.0, 1e-6)[..., None] * [0.0, 1.0]
     with np.errstate(divide="ignore", invalid="ignore"):
-        phi, _, phi_ddot = _angle_terms(safe, f_dot, f_ddot)
+        phi, _, phi_ddot = angle_terms(safe, f_dot, f_ddot)
     u1 = params.m * norm
     u2 = (params.I / params.l) * phi_ddot
     return phi, 0.5 * (u1 + u2), 0.5 * (u1 - u2), norm

@@ -386,10 +386,10 @@ def _first_overlap(posts: np.ndarray, normals: np.ndarray, post_radius: float):
 def _start_contact(posts: np.ndarray, start: tuple, arm_length: float, post_radius: float):
     """Index of the first gate a level vehicle at rest at ``start`` touches (as :mod:`~quad2d.race.gates`
     defines contact: the arm within ``post_radius`` of a post's centre), or None."""
-    from .gates import _post_contacts, rotor_tips  # the geometry module; it imports this one
+    from .gates import rotor_tips, swept_post_contacts  # the geometry module; it imports this one
 
     tips = rotor_tips(np.array([[start[0], start[1], 0.0, 0.0, 0.0, 0.0]]), arm_length)
-    hits = _post_contacts({"posts": posts}, tips, tips, post_radius)[0]
+    hits = swept_post_contacts({"posts": posts}, tips, tips, post_radius)[0]
     return int(np.argmax(hits)) if hits.any() else None
 
 

@@ -265,7 +265,7 @@ class TranscribedLap:
 
 
 def _field(ca, x, F, params: Params):
-    """The model's vector field on CasADi expressions, written as :func:`quad2d.dynamics._field` has it."""
+    """The model's vector field on CasADi expressions, written as :func:`quad2d.dynamics.vector_field` has it."""
     u1, u2 = F[0] + F[1], F[0] - F[1]
     a = u1 / params.m
     k = params.drag / params.m
@@ -333,14 +333,14 @@ def _arm_post_gaps(x: np.ndarray, posts: np.ndarray, l: float) -> np.ndarray:
 
 def _rk4_np(x: np.ndarray, F: np.ndarray, h: np.ndarray, params: Params) -> np.ndarray:
     """RK4 steps of N states at once: x (N, 6), F (N, 2) in N, h (N,) in s."""
-    from ..dynamics import _rhs
+    from ..dynamics import rhs
 
     u = np.stack([F[:, 0] + F[:, 1], F[:, 0] - F[:, 1]], axis=-1)
     hh = h[:, None]
-    a = _rhs(x, u, params)
-    b = _rhs(x + 0.5 * hh * a, u, params)
-    c = _rhs(x + 0.5 * hh * b, u, params)
-    e = _rhs(x + hh * c, u, params)
+    a = rhs(x, u, params)
+    b = rhs(x + 0.5 * hh * a, u, params)
+    c = rhs(x + 0.5 * hh * b, u, params)
+    e = rhs(x + hh * c, u, params)
     return x + (hh / 6.0) * (a + 2.0 * (b + c) + e)
 
 

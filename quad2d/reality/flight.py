@@ -40,7 +40,7 @@ from typing import Callable, Optional, Sequence, Union
 import numpy as np
 
 from ..actuators import Actuators
-from ..dynamics import _saturate
+from ..dynamics import clip_thrusts
 from .vehicle import Vehicle
 
 __all__ = ["FlightLog", "fly", "command_table", "MAX_SAMPLES"]
@@ -276,7 +276,7 @@ def _fly_one(vehicle: Vehicle, command, t: np.ndarray, x0: np.ndarray, rng: np.r
         else:
             value = table[k]
         last_eta = eta
-        u_cmd = _saturate(value, p.F_max)
+        u_cmd = clip_thrusts(value, p.F_max)
         us[k] = u_cmd
         last = k == K - 1
         flown = actuators.applied(tk, tk if last else float(t[k + 1]), u_cmd) if actuators else u_cmd
