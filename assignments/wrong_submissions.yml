@@ -77,3 +77,16 @@ ps5_mpc:
     find: "lqr_peak = float(np.max(thrusts_from_inputs(u_lqr)))"
     replace: "lqr_peak = float(u_lqr[0] / 2)"
     message: "F1 = (u1 + u2) / 2"
+ps6_reality:
+  - question: q1
+    find: "tau_hat = float(-1.0 / slope)"
+    replace: "tau_hat = float(1.0 / slope)"
+    message: "the slope of log(1 - F/F_cmd) is -1/tau"
+  - question: q2
+    find: "se = np.sqrt(np.diag(cov))"
+    replace: "se = np.diag(cov)"
+    message: "square roots of the diagonal"
+  - question: q3
+    find: "D[0, 0] = 0.0  # the constant is not penalised"
+    replace: "D[0, 0] = 1.0  # the constant is penalised like the others"
+    message: "neither standardised nor penalised"
