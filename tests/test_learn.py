@@ -172,7 +172,10 @@ def test_es_smoke_run_improves_the_return():
     before = evaluate(first[0], episodes=100, seed=0, env_kwargs=kw)["mean_return"]
     after = evaluate(policy, episodes=100, seed=0, env_kwargs=kw)["mean_return"]
     assert after > before + 5.0, (before, after)  # returns out of at most 100
-    assert history[-1]["env_steps"] == 15 * 32 * 4 * 100
+    # the env steps the episodes took: at most 100 per episode (fewer after a crash), counted iteration by iteration
+    steps = [r["env_steps"] for r in history]
+    assert 0 < steps[0] and all(b > a for a, b in zip(steps, steps[1:]))
+    assert all(b - a <= 32 * 4 * 100 for a, b in zip([0] + steps, steps))
 
 
 def test_lqr_baseline_succeeds_through_the_env():
