@@ -138,8 +138,9 @@ def test_run_seeds_curve_is_the_evaluation_of_the_policy_at_each_point():
     policies = dict(seen)
     for point in run.curve:
         expected = learn.evaluate(policies[point["iteration"]], episodes=10, seed=learn.curves.CURVE_SEED,
-                                  env_kwargs=SHORT)["success_rate"]
-        assert point["success_rate"] == expected
+                                  env_kwargs=SHORT)
+        assert point["success_rate"] == expected["success_rate"]
+        assert point["final_error_p50"] == expected["final_error_p50"]
 
 
 @pytest.mark.parametrize("kw, message", [

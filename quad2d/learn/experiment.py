@@ -102,8 +102,8 @@ class SeedRun:
         iterations included); ``env_steps`` cumulative.
     curve : list of dict
         Evaluations within the budget: the learner's record of that iteration
-        with ``success_rate`` (on ``curve_episodes`` held-out starts); the
-        last is the final policy's.
+        with ``success_rate``, ``crash_rate`` and ``final_error_p50`` (m) on
+        ``curve_episodes`` held-out starts; the last is the final policy's.
     later : list of dict
         The same for the ``after`` iterations past the final policy.
     policy : Policy
@@ -137,30 +137,31 @@ class _BudgetCallback:
         self.final: tuple | None = None  # (policy, record) of the last iteration within the budget
         self._over = 0
 
-    def measure(self, policy) -> float:
+    def measure(self, policy) -> dict:
         from .evaluate import evaluate
 
         t = self.task
-        return evaluate(policy, t.env_id, t.curve_episodes, t.curve_seed, t.env_kwargs)["success_rate"]
+        res = evaluate(policy, t.env_id, t.curve_episodes, t.curve_seed, t.env_kwargs)
+        return {k: res[k] for k in ("success_rate", "crash_rate", "final_error_p50")}
 
     def __call__(self, policy, record) -> bool:
         if record["env_steps"] <= self.task.budget_env_steps and not self._over:
             self.final = (policy, dict(record))
             if record["iteration"] % self.task.curve_every == 0:
-                self.curve.append({**record, "success_rate": self.measure(policy)})
+                self.curve.append({**record, **self.measure(policy)})
             return False
         if not self._over:
             self._finish_curve()
         self._over += 1
         if self._over > self.task.after:
             return True
-        self.later.append({**record, "success_rate": self.measure(policy)})
+        self.later.append({**record, **self.measure(policy)})
         return self._over >= self.task.after
 
     def _finish_curve(self) -> None:
         """The final policy's evaluation, if its iteration was not on the curve's grid."""
         if self.final is not None and (not self.curve or self.curve[-1]["iteration"] != self.final[1]["iteration"]):
-            self.curve.append({**self.final[1], "success_rate": self.measure(self.final[0])})
+            self.curve.append({**self.final[1], **self.measure(self.final[0])})
 
 
 def _train_seed(task: SeedTask) -> SeedRun:
