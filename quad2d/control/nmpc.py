@@ -62,7 +62,7 @@ from .linearization import linearize
 from .lqr import _weight, default_weights
 from .mpc import _PERIOD_SLACK, discretize
 
-__all__ = ["TrackingMPC", "SampledReference", "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
+__all__ = ["TrackingMPC", "SampledReference", "solve_counted", "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
 
 #: Longest horizon accepted, samples (the NLP has 8 N + 6 unknowns).
 MAX_HORIZON = 200
@@ -82,6 +82,39 @@ DEFAULT_IPOPT_OPTIONS = {
 
 #: IPOPT's return statuses that count as a solution.
 _SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def solve_counted(solver, args: dict, stats: dict) -> tuple:
+    """Run a CasADi IPOPT solver once and count the solve in an MPC's ``stats``.
+
+    Parameters
+    ----------
+    solver : casadi.Function
+        An ``nlpsol`` with the IPOPT plugin.
+    args : dict
+        Its arguments (``x0``, ``p``, bounds, optional ``lam_x0`` and ``lam_g0``).
+    stats : dict
+        Counts to update: ``"solves"``, ``"iterations"``, ``"status"`` (a count per IPOPT
+        return status) and ``"seconds"`` (a list: the wall time of each solve, s).
+
+    Returns
+    -------
+    solved : bool
+        IPOPT reported a solution (converged or acceptable) and it is finite.
+    w, lam_x, lam_g : ndarray
+        The primal solution and the multipliers of the bounds and constraints (a warm start for the next solve).
+    """
+    start = time.perf_counter()
+    result = solver(**args)
+    stats["seconds"].append(time.perf_counter() - start)
+    info = solver.stats()
+    status = str(info.get("return_status", "unknown"))
+    stats["solves"] += 1
+    stats["iterations"] += int(info.get("iter_count", 0))
+    stats["status"][status] = stats["status"].get(status, 0) + 1
+    w = np.array(result["x"], dtype=float).ravel()
+    solved = status in _SOLVED and bool(np.all(np.isfinite(w)))
+    return solved, w, np.array(result["lam_x"], dtype=float).ravel(), np.array(result["lam_g"], dtype=float).ravel()
 
 
 class SampledReference:
@@ -432,20 +465,11 @@ class TrackingMPC(Controller):
         args = {"x0": w0, "p": par, "lbx": self._lbx, "ubx": self._ubx, "lbg": 0.0, "ubg": 0.0}
         if lam_x is not None:
             args["lam_x0"], args["lam_g0"] = lam_x, lam_g
-        start = time.perf_counter()
-        result = self._solver(**args)
         stats = self.stats
-        stats["seconds"].append(time.perf_counter() - start)
-        info = self._solver.stats()
-        status = str(info.get("return_status", "unknown"))
-        stats["solves"] += 1
-        stats["iterations"] += int(info.get("iter_count", 0))
-        stats["status"][status] = stats["status"].get(status, 0) + 1
-        w = np.array(result["x"], dtype=float).ravel()
-        if status in _SOLVED and np.all(np.isfinite(w)):
+        solved, w, lam_x, lam_g = solve_counted(self._solver, args, stats)
+        if solved:
             stats["solved"] += 1
-            self._warm[i] = (w, np.array(result["lam_x"], dtype=float).ravel(),
-                             np.array(result["lam_g"], dtype=float).ravel())
+            self._warm[i] = (w, lam_x, lam_g)
             F = w[self._nX:].reshape(N, 2)
             self._plans[i] = np.stack([F[:, 0] + F[:, 1], F[:, 0] - F[:, 1]], axis=1)
             self._states[i] = w[:self._nX].reshape(N + 1, 6)

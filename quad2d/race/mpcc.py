@@ -47,13 +47,13 @@ NumPy only.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from .._checks import as_float_array, check_finite, real_number, whole_number
 from .._checks import positive_number as positive
 from ..control import Controller
+from ..control.nmpc import solve_counted
 from ..params import Params
 from .tracks import Track
 
@@ -69,7 +69,6 @@ MAX_PATH_POINTS = 100_000
 #: IPOPT options used unless ``ipopt_options`` overrides them.
 DEFAULT_IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "max_iter": 150,
                          "warm_start_init_point": "yes", "mu_init": 1e-3}
-_SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 _PERIOD_SLACK = 1e-6
 
 
@@ -504,21 +503,12 @@ class ContouringMPC(Controller):
                 "ubx": self._ubx, "lbg": self._lbg, "ubg": self._ubg}
         if run.warm is not None:
             args["lam_x0"], args["lam_g0"] = run.warm[1], run.warm[2]
-        start = time.perf_counter()
-        result = self._solver(**args)
         stats = self.stats
-        stats["seconds"].append(time.perf_counter() - start)
-        info = self._solver.stats()
-        status = str(info.get("return_status", "unknown"))
-        stats["solves"] += 1
-        stats["iterations"] += int(info.get("iter_count", 0))
-        stats["status"][status] = stats["status"].get(status, 0) + 1
-        w = np.array(result["x"], dtype=float).ravel()
+        solved, w, lam_x, lam_g = solve_counted(self._solver, args, stats)
         run.theta = theta
-        if status in _SOLVED and np.all(np.isfinite(w)):
+        if solved:
             stats["solved"] += 1
-            run.warm = (w, np.array(result["lam_x"], dtype=float).ravel(),
-                        np.array(result["lam_g"], dtype=float).ravel())
+            run.warm = (w, lam_x, lam_g)
             Fs = w[i1:i2].reshape(N, 2)
             run.plan = np.stack([Fs[:, 0] + Fs[:, 1], Fs[:, 0] - Fs[:, 1]], axis=1)
             run.predicted = w[:i0].reshape(N + 1, 6)
