@@ -26,9 +26,10 @@ execute:
   cache: _build/.jupyter_cache
   # Time limit of one cell, s. Budgets are iterations and env steps, never seconds: a cell that trains
   # takes as long as the machine needs. 600 s fits every cell of chapters 0-13 several times over on a
-  # slow machine; the racer's training in chapter 14 (several PPO runs in one cell) has its own limit in
-  # that notebook's metadata (execution.timeout, 3600 s). A stalled cell still fails the build within
-  # its limit (tests/test_build_budget.py holds both).
+  # slow machine. The chapters whose cells train many seeds at once have their own limit in their
+  # notebook's metadata (execution.timeout): 1800 s for chapters 14 (four learners over ten seeds) and 16
+  # (policies trained three ways), 3600 s for the racers of chapter 15. A stalled cell still fails the
+  # build within its limit (tests/test_build_budget.py holds both).
   timeout: 600
   allow_errors: false
   # Anything a cell writes to stderr (a Python warning, say) becomes a Sphinx warning,
@@ -79,6 +80,8 @@ sphinx:
     student_edition: book/_ext
     # Reader notebooks (plain Markdown, numbers resolved) for downloads, Colab and Binder.
     reader_notebooks: book/_ext
+    # Chapters that moved up a number keep their old addresses as redirects.
+    moved_pages: book/_ext
   config:
     # Served by the site itself, at its root: MathJax, require.js, the widget manager
     # and anywidget (copied from node_modules by `make vendor`) and the require.js

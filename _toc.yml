@@ -1,4 +1,5 @@
-# Table of contents. File slugs are chosen once: renaming one breaks links.
+# Table of contents. A file's name is its page's address and its number the chapter's: a chapter that
+# moves keeps its old address as a redirect (book/_ext/moved_pages.py).
 format: jb-book
 root: book/00_introduction
 parts:
@@ -20,14 +21,19 @@ parts:
       - file: book/07_feedback_pd
       - file: book/08_lqr
       - file: book/09_trajectory_tracking
-      - file: book/10_real_world
-      - file: book/11_sensors_delays
+      - file: book/10_model_predictive_control
+      - file: book/11_real_world
+      - file: book/12_sensors_delays
   - caption: Learning
     numbered: false
     chapters:
-      - file: book/12_learning_to_hover
-      - file: book/13_policy_gradients
-      - file: book/14_racing
+      - file: book/13_learning_to_hover
+      - file: book/14_policy_gradients
+      - file: book/15_racing
+  - caption: Towards a real vehicle
+    numbered: false
+    chapters:
+      - file: book/16_reality_gap
   - caption: Appendices
     numbered: false
     chapters:

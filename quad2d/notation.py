@@ -157,7 +157,7 @@ _AFTER_PARAMS = [
     ("L(s)", "L", "loop gain: what a signal is multiplied by once round a feedback loop", "-"),
 ]
 
-# Estimation (chapter 11): sensors and the Kalman filter.
+# Estimation (chapter 12): sensors and the Kalman filter.
 _ESTIMATION = [
     (
         r"\boldsymbol{\eta}_k",
@@ -191,7 +191,7 @@ _ESTIMATION = [
     (r"\tau_c", "ComplementaryFilter.tau", "crossover time constant of a complementary filter", "s"),
 ]
 
-# Learning (chapters 12-14).
+# Learning (chapters 13-15).
 _LEARNING = [
     (
         r"\mathbf{x}_t",
@@ -241,7 +241,7 @@ def notation_rows(params: Params = Params()) -> list[Entry]:
         Coordinates and state first, then inputs and thrusts, the parameters
         (one per :class:`Params` field, code name ``params.<field>``), the
         remaining symbols of the model and its control, then those of
-        estimation (chapter 11) and of learning (chapters 12 to 14).
+        estimation (chapter 12) and of learning (chapters 13 to 15).
     """
     rows = [Entry(*row) for row in _BEFORE_PARAMS]
     realistic = Params.realistic()

@@ -122,4 +122,4 @@ def test_every_cell_has_a_bounded_time_limit():
     for stem, timeout in own.items():
         assert isinstance(timeout, int) and default < timeout <= MAX_CELL_TIMEOUT, (stem, timeout)
     # The racer's training (several PPO runs in one cell) has its own, longer limit.
-    assert "14_racing" in own
+    assert "15_racing" in own

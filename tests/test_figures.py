@@ -14,8 +14,8 @@ SITE = ROOT / "_build" / "html" / "book"
 #: Pages held to the figure and prose-number rules (the other chapters join as they adopt them).
 CHECKED = ["00_introduction", "01_free_body_diagram", "02_state_space", "03_euler_simulation",
            "04_euler_accuracy", "05_many_quadcopters", "06_hovering", "07_feedback_pd", "08_lqr",
-           "09_trajectory_tracking", "10_real_world", "11_sensors_delays", "12_learning_to_hover",
-           "13_policy_gradients", "14_racing", "appendix_benchmarks",
+           "09_trajectory_tracking", "10_model_predictive_control", "11_real_world", "12_sensors_delays", "13_learning_to_hover",
+           "14_policy_gradients", "15_racing", "16_reality_gap", "appendix_benchmarks",
            "appendix_reproducibility", "appendix_libraries"]
 PAGES = [SITE / f"{name}.html" for name in CHECKED if (SITE / f"{name}.html").exists()]
 

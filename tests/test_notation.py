@@ -106,7 +106,7 @@ def test_ned_note_matches_the_dynamics():
     assert not re.search(r"\$\$", note)  # inline math only: it sits in a list
 
 
-# The book-wide decisions for estimation (chapter 11) and learning (chapters 12-14): symbol -> code name.
+# The book-wide decisions for estimation (chapter 12) and learning (chapters 13-15): symbol -> code name.
 ESTIMATION = {
     r"\boldsymbol{\eta}_k": "eta", "H": "H", r"\boldsymbol{\nu}_k": "nu", "S_k": "S", r"\beta": "bias",
     r"\Sigma_k": "Sigma", r"\Sigma_w": "Sigma_w", r"\Sigma_v": "Sigma_v", "K_f": "K_f", r"\mathbb{I}_n": "np.eye(n)",

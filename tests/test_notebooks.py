@@ -71,8 +71,9 @@ SELF_CONTAINED = [
     "book/07_feedback_pd.ipynb",
     "book/08_lqr.ipynb",
     "book/09_trajectory_tracking.ipynb",
-    "book/10_real_world.ipynb",
-    "book/11_sensors_delays.ipynb",
+    "book/10_model_predictive_control.ipynb",
+    "book/11_real_world.ipynb",
+    "book/12_sensors_delays.ipynb",
 ]
 
 #: Chapters 0-5: solutions that run on their own too, and figures captioned through the code
@@ -126,9 +127,9 @@ print(json.dumps(failed))
 
 
 #: The learning chapters: solutions that run on their own too (they fly Params.realistic()
-#: throughout, so the vehicle rule of chapters 6-11 does not apply).
-LEARNING = ["book/12_learning_to_hover.ipynb", "book/13_policy_gradients.ipynb",
-            "book/14_racing.ipynb"]
+#: throughout, so the vehicle rule of chapters 6-12 does not apply).
+LEARNING = ["book/13_learning_to_hover.ipynb", "book/14_policy_gradients.ipynb",
+            "book/15_racing.ipynb", "book/16_reality_gap.ipynb"]
 
 
 @pytest.mark.parametrize("path", FIGURE_RULES + SELF_CONTAINED + LEARNING)

@@ -60,3 +60,46 @@ def test_built_exercises_and_figures_are_numbered_within_their_chapter(page):
         f"{page.stem}: an exercise referred to without its chapter number (use {{ref}})"
     )
 
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "book").glob("[0-9][0-9]_*.ipynb")), ids=lambda p: p.stem)
+def test_chapter_title_carries_its_file_number(path):
+    """The number in a chapter's title ("# 12. Sensors, ...") is the one its figures and exercises get."""
+    import json
+
+    first = "".join(json.loads(path.read_text(encoding="utf-8"))["cells"][0]["source"]).splitlines()[0]
+    number = int(path.name[:2])
+    expected = "# Introduction" if number == 0 else f"# {number}. "
+    assert first.startswith(expected) or (number == 0 and first.startswith("# ")), (path.name, first)
+
+
+def test_chapter_files_are_numbered_without_gaps():
+    numbers = sorted(int(p.name[:2]) for p in (ROOT / "book").glob("[0-9][0-9]_*.ipynb"))
+    assert numbers == list(range(len(numbers)))
+
+
+def test_moved_pages_point_at_pages_of_the_book():
+    """Every old address of a moved chapter redirects to a chapter of the table of contents, and
+    no old address is a page again."""
+    import moved_pages
+    import yaml
+
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text(encoding="utf-8"))
+    files = {c["file"] for part in toc["parts"] for c in part["chapters"]}
+    for old, new in moved_pages.MOVED.items():
+        assert new in files and old not in files
+        assert not (ROOT / f"{old}.ipynb").exists()
+        page = moved_pages.redirect_page(old, new)
+        target = Path(new).name + ".html"
+        assert f'url={target}"' in page and "http" not in page.replace('http-equiv', '')
+
+
+@pytest.mark.site
+@pytest.mark.parametrize("old", sorted(__import__("moved_pages").MOVED), ids=lambda d: d.split("/")[-1])
+def test_built_site_redirects_moved_pages(old):
+    import moved_pages
+
+    page = ROOT / "_build" / "html" / f"{old}.html"
+    assert page.exists(), f"no redirect at {old}.html"
+    target = ROOT / "_build" / "html" / f"{moved_pages.MOVED[old]}.html"
+    assert target.exists() and f"url={target.name}" in page.read_text(encoding="utf-8")

@@ -93,7 +93,7 @@ def test_reader_notebook_has_no_myst_syntax(path):
 
 def _declares_long_cells(stem: str) -> bool:
     """Whether a chapter declares its own, longer cell limit (metadata ``execution.timeout``):
-    the chapters whose training takes most of the build's time (chapter 14's racers)."""
+    the chapters whose training takes most of the build's time (chapters 14-16)."""
     source = ROOT / "book" / f"{stem}.ipynb"
     if not source.exists():
         return False
@@ -162,5 +162,8 @@ def test_reader_notebooks_run_top_to_bottom_in_a_fresh_kernel():
         NotebookClient(nb, timeout=_cell_timeout(path.stem), kernel_name="python3",
                        resources={"metadata": {"path": str(ROOT / "book")}}).execute()
         timings[path.stem] = round(time.perf_counter() - start, 1)
-    assert len(skipped) <= 1, f"only the racing chapter may skip the second execution, not {skipped}"
+    # Only chapters that train (the learning part, from chapter 13 on) may declare long cells; the reader's
+    # route is still executed for most of the book, including a learning chapter.
+    assert all(int(stem[:2]) >= 13 for stem in skipped), f"only training chapters may skip: {skipped}"
+    assert len(timings) >= len(READERS) - 4, f"too few chapters executed the reader's way: {sorted(timings)}"
     print(f"reader notebooks executed in {sum(timings.values()):.0f} s: {timings}; checked by their code only: {skipped}")

@@ -109,8 +109,8 @@ def test_site_has_the_chapters():
     names = {Path(p).stem for p in PAGES}
     for slug in ("00_introduction", "01_free_body_diagram", "02_state_space", "03_euler_simulation",
                  "04_euler_accuracy", "05_many_quadcopters", "06_hovering", "07_feedback_pd", "08_lqr",
-                 "09_trajectory_tracking", "10_real_world", "11_sensors_delays", "12_learning_to_hover", "13_policy_gradients",
-                 "14_racing",
+                 "09_trajectory_tracking", "10_model_predictive_control", "11_real_world", "12_sensors_delays", "13_learning_to_hover", "14_policy_gradients",
+                 "15_racing", "16_reality_gap",
                  "appendix_benchmarks", "appendix_reproducibility", "appendix_libraries"):
         assert slug in names
 
@@ -170,15 +170,15 @@ def _count_widget_outputs(html_path: Path) -> int:
     return len(re.findall(r"application/vnd\.jupyter\.widget-view\+json", text))
 
 
-# The race of chapter 14: one player (quad2d.widgets.animate_race) with three racers on the loop track.
-RACE_PAGE = "book/14_racing.html"
+# The race of chapter 15: one player (quad2d.widgets.animate_race) with three racers on the loop track.
+RACE_PAGE = "book/15_racing.html"
 RACE_GATES = 4  # the loop track's
 RACE_RACERS = 3  # time-optimal open loop, tracked pipeline, learned
 
 
 def test_race_player_draws_the_track_and_times_the_laps(browser, site_url):
     if not (SITE / RACE_PAGE).exists():
-        pytest.fail(f"no {RACE_PAGE} in the built site: chapter 14 shows the race")
+        pytest.fail(f"no {RACE_PAGE} in the built site: chapter 15 shows the race")
     watch = PageWatch(browser, site_url)
     page = watch.page
     try:
@@ -222,7 +222,7 @@ def test_race_player_draws_the_track_and_times_the_laps(browser, site_url):
             if state == "crashed":
                 assert re.fullmatch(r"crashed at \d+\.\d\d s", text), text
         SHOTS.mkdir(parents=True, exist_ok=True)
-        race.screenshot(path=str(SHOTS / "14_racing-race-end.png"))
+        race.screenshot(path=str(SHOTS / "15_racing-race-end.png"))
         assert not watch.outside, f"{RACE_PAGE} requested other origins: {watch.outside}"
         assert not watch.errors, f"{RACE_PAGE} raised JavaScript errors: {watch.errors}"
     finally:
