@@ -28,8 +28,21 @@ CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 
 pytestmark = pytest.mark.site
 
-# The book's chapters, from the table of contents (index.html only redirects).
-PAGES = sorted(p.relative_to(SITE).as_posix() for p in (SITE / "book").glob("*.html"))
+
+def _moved() -> dict:
+    """The old addresses of chapters that moved (book/_ext/moved_pages.py): redirects, not pages."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("moved_pages", ROOT / "book" / "_ext" / "moved_pages.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.MOVED
+
+
+MOVED = _moved()
+# The book's chapters, from the table of contents (index.html and the moved pages' old addresses only redirect).
+PAGES = sorted(p.relative_to(SITE).as_posix() for p in (SITE / "book").glob("*.html")
+               if f"book/{p.stem}" not in MOVED)
 
 
 class _QuietHandler(http.server.SimpleHTTPRequestHandler):
@@ -225,5 +238,22 @@ def test_race_player_draws_the_track_and_times_the_laps(browser, site_url):
         race.screenshot(path=str(SHOTS / "15_racing-race-end.png"))
         assert not watch.outside, f"{RACE_PAGE} requested other origins: {watch.outside}"
         assert not watch.errors, f"{RACE_PAGE} raised JavaScript errors: {watch.errors}"
+    finally:
+        watch.close()
+
+
+def test_a_moved_chapter_s_old_address_leads_to_its_new_page(browser, site_url):
+    """An old link, with an anchor whose chapter number moved too, lands on the new page at that anchor."""
+    old, new = "book/10_real_world", MOVED["book/10_real_world"]
+    html = (SITE / f"{new}.html").read_text(encoding="utf-8")
+    anchor = re.search(r'id="(fig-ch11-[\w-]+)"', html)
+    assert anchor, f"no figure anchor in {new}.html"
+    old_anchor = anchor.group(1).replace("fig-ch11-", "fig-ch10-")
+    watch = PageWatch(browser, site_url)
+    try:
+        watch.page.goto(f"{site_url}/{old}.html#{old_anchor}", wait_until="load")
+        watch.page.wait_for_url(re.compile(re.escape(new) + r"\.html#" + anchor.group(1) + "$"), timeout=15_000)
+        assert watch.page.locator(f"#{anchor.group(1)}").count() == 1
+        assert not watch.outside and not watch.errors, (watch.outside, watch.errors)
     finally:
         watch.close()
