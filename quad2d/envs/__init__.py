@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from .base import DOMAIN_RANDOMISATION, GUSTS, QuadEnv, QuadVectorEnv
+from .base import DOMAIN_RANDOMISATION, GUSTS, QuadEnv, QuadVectorEnv, env_attr
 from .core import ACTION_MODES, RATE_MAX, QuadBatch
 from .hover import HoverEnv, HoverTask, HoverVectorEnv
 from .race import RaceEnv, RaceTask, RaceVectorEnv
@@ -45,7 +45,7 @@ from . import hover as _hover, race as _race
 
 __all__ = ["HoverEnv", "HoverVectorEnv", "HoverTask", "RaceEnv", "RaceVectorEnv", "RaceTask", "QuadEnv", "QuadVectorEnv", "QuadBatch",
            "Task",
-           "ACTION_MODES", "RATE_MAX", "DOMAIN_RANDOMISATION", "GUSTS", "ENV_IDS", "make", "make_vec"]
+           "ACTION_MODES", "RATE_MAX", "DOMAIN_RANDOMISATION", "GUSTS", "ENV_IDS", "make", "make_vec", "env_attr"]
 
 #: The registered environment ids.
 ENV_IDS = ("quad2d/Hover-v0", "quad2d/Race-v0")

@@ -63,7 +63,7 @@ from .render import draw_frame
 from .task import Task
 
 __all__ = ["QuadEnv", "QuadVectorEnv", "DOMAIN_RANDOMISATION", "randomisation_ranges", "GUSTS", "gust_ranges",
-           "gust_force", "MAX_STEPS", "MAX_ENVS", "RESET_OPTIONS"]
+           "gust_force", "MAX_STEPS", "MAX_ENVS", "RESET_OPTIONS", "env_attr", "SHARED_ATTRS", "PER_ENV_ATTRS"]
 
 #: Largest episode length (actions) the environments accept.
 MAX_STEPS = 10**12
@@ -297,6 +297,23 @@ class _Imperfect:
     gap: Imperfections
     _sensing: Sensing | None
 
+    @property
+    def nominal_params(self) -> Params:
+        """The nominal vehicle (one vehicle's :class:`~quad2d.params.Params`): the centre of domain randomisation,
+        the ``F_max`` (N) that maps actions to thrusts, and the vehicle of :attr:`hover_action`."""
+        return self.batch.nominal
+
+    @property
+    def flown_params(self) -> Params:
+        """The parameters flown in the present episode(s) (per vehicle in a vector env; the nominal ones for all
+        unless randomised or set)."""
+        return self.batch.params
+
+    @property
+    def action_mode(self) -> str:
+        """The meaning of the actions, ``"rotors"`` or ``"rate"`` (see :data:`quad2d.envs.ACTION_MODES`)."""
+        return self.batch.action_mode
+
     def _setup_imperfections(self, n: int, params) -> None:
         self._lag, self._delay, self._scale = np.zeros(n), np.zeros(n), np.zeros(n)
         self._delay_steps = np.zeros(n, dtype=np.int64)
@@ -424,6 +441,12 @@ class QuadEnv(_Imperfect, gym.Env):
     def vehicle_params(self) -> np.ndarray:
         """The episode's ``m, I, F_max, drag`` (kg, kg m^2, N, N s/m), shape (4,) (a copy)."""
         return self.batch.vehicle_params[0]
+
+    @property
+    def applied_input(self) -> np.ndarray:
+        """The input ``[u1, u2]`` (N: total thrust, and thrust difference ``F1 - F2``) applied in the last physics
+        step, shape (2,) (a copy; zeros after ``reset``)."""
+        return self.batch.u[0]
 
     @property
     def episode_lag(self) -> float:
@@ -582,8 +605,10 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
         Actions per episode before truncation.
     state : ndarray, shape (N, 6)
         The present states (a copy).
-    hover_action, control_period, elapsed_steps, episode_time, vehicle_params
-        What a learner may read besides ``reset``/``step`` (properties).
+    hover_action, control_period, elapsed_steps, episode_time, vehicle_params, applied_input
+        What a learner may read besides ``reset``/``step`` (properties; through wrappers with :func:`env_attr`).
+    nominal_params, flown_params, action_mode
+        The nominal vehicle, the vehicles flown and the action mode (properties).
     gust : ndarray, shape (N, 4)
         Each sub-environment's gust of its present episode (see :class:`QuadEnv`).
     final_states : ndarray, shape (N, 6)
@@ -652,6 +677,40 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
     def vehicle_params(self) -> np.ndarray:
         """Each sub-environment's ``m, I, F_max, drag`` (kg, kg m^2, N, N s/m), shape (N, 4) (a copy)."""
         return self.batch.vehicle_params
+
+    @property
+    def applied_input(self) -> np.ndarray:
+        """The inputs ``[u1, u2]`` (N: total thrust, and thrust difference ``F1 - F2``) applied in the last physics
+        step, shape (N, 2) (a copy; zeros after ``reset``)."""
+        return self.batch.u
+
+    def set_vehicle_params(self, index, values) -> None:
+        """Give the sub-environments ``index`` their own vehicle until the next draw.
+
+        Without domain randomisation the values are kept across resets (a
+        reset draws no vehicle); with it, each new episode draws its own.
+
+        Parameters
+        ----------
+        index : array_like of int
+            Sub-environments, each in ``[0, num_envs)``.
+        values : array_like, shape (len(index), 4)
+            Mass (kg), inertia (kg m^2), rotor limit (N) and drag (N s/m) of each.
+
+        Raises
+        ------
+        ValueError
+            On an index out of range, a shape other than (len(index), 4), or a
+            value that is not finite, positive (m, I, F_max) or >= 0 (drag).
+        """
+        idx = np.asarray(index)
+        if idx.ndim != 1 or not np.issubdtype(idx.dtype, np.integer) or np.any((idx < 0) | (idx >= self.num_envs)):
+            raise ValueError(f"index must be a 1-D array of whole numbers in [0, {self.num_envs}), got {index!r}")
+        vals = np.asarray(values, dtype=float)
+        if vals.shape != (idx.size, 4):
+            raise ValueError(f"values must have shape ({idx.size}, 4) (m, I, F_max, drag per sub-environment), "
+                             f"got {vals.shape}")
+        self.batch.set_params(idx, vals)
 
     @property
     def episode_lag(self) -> np.ndarray:
@@ -799,3 +858,82 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
             self._restart(index)
             obs[index] = self._observe(index, self._rngs)[index]
         return obs, reward, terminated, truncated, infos
+
+
+#: Attributes that :func:`env_attr` reads once from a vector env of single envs (the same in every sub-env).
+SHARED_ATTRS = ("hover_action", "control_period", "nominal_params", "action_mode", "max_steps")
+#: Attributes that :func:`env_attr` stacks, sub-env by sub-env, from a vector env of single envs.
+PER_ENV_ATTRS = ("state", "episode_time", "vehicle_params", "applied_input", "episode_lag", "episode_delay",
+                 "episode_delay_steps", "noise_scale", "observed_state", "measurement")
+
+
+def env_attr(env, name: str):
+    """A public attribute of a quad2d env, read through any wrappers around it.
+
+    Gymnasium 1.x wrappers do not forward attributes (``VectorWrapper`` has
+    no ``__getattr__``); this walks the wrappers from the outside in, as
+    :meth:`gymnasium.Env.get_wrapper_attr` does for single envs, and returns
+    the first definition found, so a wrapper that defines the attribute
+    itself is heard.  A Gymnasium vector env of single quad2d envs
+    (``gymnasium.make_vec(..., vectorization_mode="sync")`` or ``"async"``)
+    is read through its ``get_attr``: the names of :data:`SHARED_ATTRS` from
+    the first sub-env, those of :data:`PER_ENV_ATTRS` stacked along a first
+    axis of length N (None if the sub-envs report None).
+
+    Parameters
+    ----------
+    env : gymnasium.Env or gymnasium.vector.VectorEnv
+        A quad2d env, possibly wrapped.
+    name : str
+        A public attribute (no leading underscore), e.g. ``"hover_action"``,
+        ``"state"``, ``"episode_time"``, ``"final_states"``.
+
+    Returns
+    -------
+    object
+        The attribute (for vector envs of single envs, see above).
+
+    Raises
+    ------
+    ValueError
+        On a private name (leading underscore).
+    AttributeError
+        If neither the env nor a wrapper has it (the message names the env).
+
+    Examples
+    --------
+    >>> import gymnasium as gym
+    >>> import quad2d.envs
+    >>> from quad2d.envs.base import env_attr
+    >>> envs = gym.wrappers.vector.RecordEpisodeStatistics(quad2d.envs.make_vec("quad2d/Hover-v0", 4))
+    >>> env_attr(envs, "hover_action").shape
+    (2,)
+    """
+    if not isinstance(name, str) or not name or name.startswith("_"):
+        raise ValueError(f"env_attr reads public attributes only (no leading underscore), got {name!r}")
+    obj = env
+    while True:
+        if not isinstance(obj, (gym.Wrapper, gym.vector.VectorWrapper)) or name in _defined(obj):
+            break
+        obj = obj.env
+    if isinstance(obj, gym.Env):
+        return obj.get_wrapper_attr(name)
+    if hasattr(obj, name):
+        return getattr(obj, name)
+    if not isinstance(obj, QuadVectorEnv) and callable(getattr(obj, "get_attr", None)):
+        if name in SHARED_ATTRS:
+            return obj.get_attr(name)[0]
+        if name in PER_ENV_ATTRS:
+            values = obj.get_attr(name)
+            return None if any(v is None for v in values) else np.stack([np.asarray(v) for v in values])
+    raise AttributeError(f"{type(obj).__name__} (inside {type(env).__name__}) has no public attribute {name!r}")
+
+
+def _defined(wrapper) -> set:
+    """The names a wrapper itself defines (its class's and its instance's), not those of Gymnasium's bases."""
+    names = set(vars(wrapper))
+    for cls in type(wrapper).__mro__:
+        if cls.__module__.startswith("gymnasium.core") or cls.__module__.startswith("gymnasium.vector.vector_env"):
+            break
+        names.update(vars(cls))
+    return names
