@@ -58,7 +58,14 @@ def learner_args(env_id, seed, config, cls, env_kwargs) -> tuple:
     dataclass can be changed after it was made).
     """
     if not isinstance(env_id, str):
-        raise ValueError(f"env_id must be an environment id (str), got {show(env_id)}")
+        from gymnasium.vector import VectorEnv  # only for an env object: an id needs no gymnasium here
+
+        if not isinstance(env_id, VectorEnv):
+            raise ValueError(f"env_id must be an environment id (str) or a gymnasium.vector.VectorEnv, "
+                             f"got {show(env_id)}")
+        if env_kwargs:
+            raise ValueError(f"env_kwargs {sorted(env_kwargs)} are options for an environment id; the given "
+                             f"{type(env_id).__name__} was built with its own")
     seed = check_seed(seed, purpose="it seeds the training: initial parameters, noise and start states")
     if config is None:
         config = cls()

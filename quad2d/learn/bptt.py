@@ -114,8 +114,9 @@ def episode_loss_and_gradient(net, theta, envs, x0, horizon: int) -> tuple:
     net : MLP
         Policy network (squashed outputs: rotor actions).
     theta : ndarray, shape (n_params,)
-    envs : QuadVectorEnv
-        Provides the batch physics and the task (``num_envs = B``).
+    envs : quad2d.envs.HoverVectorEnv
+        The native Hover vector env, unwrapped: its ``batch`` (the physics
+        differentiated) and its ``task`` (``num_envs = B``).
     x0 : ndarray, shape (B, 6)
         Start states.
     horizon : int
@@ -127,6 +128,7 @@ def episode_loss_and_gradient(net, theta, envs, x0, horizon: int) -> tuple:
     grad : ndarray, shape (n_params,)
     """
     horizon = whole_number(horizon, "horizon")
+    _check_native(envs)
     batch, task = envs.batch, envs.task
     if batch.action_mode != "rotors":
         raise ValueError("BPTT learns rotor actions: use action_mode='rotors'")
@@ -167,6 +169,20 @@ def episode_loss_and_gradient(net, theta, envs, x0, horizon: int) -> tuple:
     return loss, grad
 
 
+def _check_native(envs) -> None:
+    """Refuse an env whose physics BPTT cannot differentiate: it needs the native Hover env itself."""
+    from ..envs.base import QuadVectorEnv
+    from ..envs.hover import HoverTask
+
+    if not isinstance(envs, QuadVectorEnv):
+        raise ValueError(f"BPTT differentiates the native quad2d vector env's physics (its batch of vehicles and "
+                         f"its task), which {type(envs).__name__} does not expose (a wrapper hides them): give the "
+                         f"env id, or quad2d.envs.make_vec(...) itself")
+    if not isinstance(envs.task, HoverTask):
+        raise ValueError(f"BPTT differentiates the reward and observation of {list(DIFFERENTIABLE_ENVS)} only, "
+                         f"got an env with a {type(envs.task).__name__}: train it with es, ppo or reinforce")
+
+
 #: The environment BPTT differentiates: its reward and observation are written out here.
 DIFFERENTIABLE_ENVS = ("quad2d/Hover-v0",)
 
@@ -190,7 +206,8 @@ def train_bptt(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: BPTTConfi
     Parameters
     ----------
     env_id : str
-        Environment id (its start states, physics and reward are used).
+        Environment id (its start states, physics and reward are used); not
+        an env object (BPTT needs the native env's physics: a ValueError says so).
     seed : int
         Seeds the initial parameters and the start states.
     config : BPTTConfig, optional
@@ -216,6 +233,9 @@ def train_bptt(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: BPTTConfi
         On a bad seed or config, an env other than :data:`DIFFERENTIABLE_ENVS`
         (checked before anything is built), rate actions or gusts.
     """
+    if not isinstance(env_id, str):
+        raise ValueError(f"BPTT differentiates the native env's physics, which a {type(env_id).__name__} object "
+                         "may hide behind wrappers: give the environment id (and env_kwargs)")
     cfg, seed, env_kwargs = learner_args(env_id, seed, config, BPTTConfig, env_kwargs)
     _check_differentiable(env_id, env_kwargs)
     H = cfg.horizon or episode_steps(env_kwargs)
@@ -225,7 +245,7 @@ def train_bptt(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: BPTTConfi
     envs = make_vec(env_id, cfg.batch, env_kwargs)
     horizon = cfg.horizon or envs.max_steps
     net = MLP((envs.single_observation_space.shape[0], *cfg.hidden, 2), squash=True)
-    theta = net.init(rng, output=envs.batch.hover_action)  # start from the hover command
+    theta = net.init(rng, output=envs.hover_action)  # start from the hover command
     opt = Adam(net.n_params, lr=cfg.lr)
     history, steps, clock = [], 0, TrainingClock()
     bar = Progress(cfg.iterations, "BPTT", progress)

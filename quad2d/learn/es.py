@@ -23,7 +23,7 @@ from .._checks import as_float_array
 from ._threads import one_blas_thread
 from ._validate import check_fields, check_training_memory, learner_args, mlp_params
 from .adam import Adam
-from .evaluate import TRAIN_SEED_BASE, make_vec
+from .evaluate import TRAIN_SEED_BASE, _attr as env_attr, env_identity, make_vec, vector_env
 from .mlp import MLP
 from .policy import Policy
 from .progress import Progress, TrainingClock
@@ -137,14 +137,17 @@ def population_returns(net, thetas, envs, seeds, starts) -> tuple:
 
 
 @one_blas_thread
-def train_es(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: ESConfig | None = None, env_kwargs=None,
+def train_es(env_id="quad2d/Hover-v0", seed: int = 0, config: ESConfig | None = None, env_kwargs=None,
              progress=None, callback=None) -> tuple:
     """Train a policy with antithetic, rank-shaped evolution strategies.
 
     Parameters
     ----------
-    env_id : str
-        Environment id.
+    env_id : str or gymnasium.vector.VectorEnv
+        Environment id, or a vector env to train on as it is (native or in
+        vector wrappers, with as many sub-environments as the config asks,
+        autoreset ``SAME_STEP``; see :func:`quad2d.learn.evaluate.vector_env`);
+        the policy records its spec's id and options.
     seed : int
         Seeds the initial parameters, the perturbations and the start states.
     config : ESConfig, optional
@@ -171,9 +174,11 @@ def train_es(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: ESConfig | 
     check_training_memory(f"ES with {n} sub-environments ({2 * cfg.pairs} members x {cfg.starts} starts)", n, 32,
                           cfg.hidden, n, 5 * cfg.pairs * mlp_params(cfg.hidden))
     rng = np.random.default_rng(seed)
-    envs = make_vec(env_id, 2 * cfg.pairs * cfg.starts, env_kwargs)
+    envs = (make_vec(env_id, 2 * cfg.pairs * cfg.starts, env_kwargs) if isinstance(env_id, str)
+            else vector_env(env_id, 2 * cfg.pairs * cfg.starts, env_kwargs, "ES"))
+    env_id, env_kwargs = env_identity(env_id, env_kwargs)
     net = MLP((envs.single_observation_space.shape[0], *cfg.hidden, 2), squash=True)
-    theta = net.init(rng, output=envs.batch.hover_action)  # start from the hover command
+    theta = net.init(rng, output=env_attr(envs, "hover_action"))  # start from the hover command
     opt = Adam(net.n_params, lr=cfg.lr)
     history, steps, clock = [], 0, TrainingClock()
     bar = Progress(cfg.iterations, "ES", progress)

@@ -20,7 +20,8 @@ from ._threads import one_blas_thread
 from .limits import MAX_MEMORY, env_bytes, network_bytes
 
 __all__ = ["evaluate", "evaluate_race", "rollout", "ControllerPolicy", "TRAIN_SEED_BASE", "PERTURBATIONS",
-           "MASS_ERROR", "make_vec", "check_evaluation", "EVAL_SEED_PURPOSE"]
+           "MASS_ERROR", "make_vec", "vector_env", "env_identity", "check_evaluation", "EVAL_SEED_PURPOSE",
+           "OBSERVE"]
 
 #: Training draws its start seeds at or above this; evaluation seeds lie below it.
 TRAIN_SEED_BASE = 10**6
@@ -33,7 +34,7 @@ _TRAINING_ONLY = ("domain_randomisation", "gusts")
 
 
 def make_vec(env_id: str, num_envs: int, env_kwargs=None):
-    """The native vector env of a quad2d id (imports gymnasium and :mod:`quad2d.envs`).
+    """The native vector env of a quad2d id, unwrapped (imports gymnasium and :mod:`quad2d.envs`).
 
     Parameters
     ----------
@@ -59,15 +60,111 @@ def make_vec(env_id: str, num_envs: int, env_kwargs=None):
     if env_kwargs is not None and not isinstance(env_kwargs, dict):
         raise ValueError(f"env_kwargs must be a dict of environment options, got {type(env_kwargs).__name__}")
     try:
-        return envs.make_vec(env_id, num_envs, **dict(env_kwargs or {})).unwrapped
+        return envs.make_vec(env_id, num_envs, **dict(env_kwargs or {}))
     except TypeError as err:  # an option the env's constructor does not take
         raise ValueError(f"{env_id} does not take these options {sorted(env_kwargs or {})}: {err}") from None
+
+
+#: Keys of a vector env's ``spec.kwargs`` that are Gymnasium's own, not environment options.
+_GYM_KWARGS = ("max_episode_steps", "num_envs", "vectorization_mode", "vector_kwargs", "render_mode")
+
+
+def vector_env(env, num_envs=None, env_kwargs=None, what: str = "this learner"):
+    """The vector env to run: the native one of an id, or a given ``gymnasium.vector.VectorEnv`` as it is.
+
+    Parameters
+    ----------
+    env : str or gymnasium.vector.VectorEnv
+        A quad2d id (then :func:`make_vec` builds the native env), or a
+        vector env: native, in Gymnasium's vector wrappers or a user's own,
+        or ``gymnasium.make_vec(..., vectorization_mode="sync")`` of single
+        quad2d envs; its autoreset mode must be ``SAME_STEP``.
+    num_envs : int, optional
+        Sub-environments needed (a given env must have exactly these).
+    env_kwargs : dict, optional
+        Options for an id (none may be given with an env object: it has its own).
+    what : str
+        Who asks, for the messages.
+
+    Returns
+    -------
+    gymnasium.vector.VectorEnv
+
+    Raises
+    ------
+    ValueError
+        On an object that is neither, a count that differs, options given
+        with an env object, or an autoreset mode other than ``SAME_STEP``.
+    """
+    if isinstance(env, str):
+        return make_vec(env, num_envs, env_kwargs)
+    from gymnasium.vector import AutoresetMode, VectorEnv
+
+    if not isinstance(env, VectorEnv):
+        raise ValueError(f"{what} takes an environment id (str) or a gymnasium.vector.VectorEnv, "
+                         f"got {type(env).__name__}")
+    if env_kwargs:
+        raise ValueError(f"env_kwargs {sorted(env_kwargs)} are options for an environment id; the given "
+                         f"{type(env).__name__} was built with its own")
+    if num_envs is not None and env.num_envs != num_envs:
+        raise ValueError(f"{what} needs {num_envs} sub-environments, but the given env has {env.num_envs}")
+    mode = (env.metadata or {}).get("autoreset_mode")
+    if mode not in (AutoresetMode.SAME_STEP, AutoresetMode.SAME_STEP.value):
+        raise ValueError(f"{what} reads the last observation of an episode in the step that ends it "
+                         f"(infos['final_obs']): the env's autoreset mode must be SAME_STEP, got {mode!r}; e.g. "
+                         "gymnasium.make_vec(id, n, vectorization_mode='sync', "
+                         "vector_kwargs={'autoreset_mode': gymnasium.vector.AutoresetMode.SAME_STEP})")
+    return env
+
+
+def env_identity(env, env_kwargs=None) -> tuple:
+    """The id and options a policy records for ``env`` (an id with its options, or a vector env's spec).
+
+    Parameters
+    ----------
+    env : str or gymnasium.vector.VectorEnv
+    env_kwargs : dict, optional
+        The options given with an id.
+
+    Returns
+    -------
+    env_id : str
+    env_kwargs : dict
+        For an env object, its spec's options without Gymnasium's own keys.
+
+    Raises
+    ------
+    ValueError
+        For an env object without a quad2d spec.
+    """
+    if isinstance(env, str):
+        return env, dict(env_kwargs or {})
+    from ..envs import ENV_IDS
+
+    spec = env.spec
+    if spec is None or spec.id not in ENV_IDS:
+        raise ValueError(f"the given {type(env).__name__} has no quad2d spec (env.spec.id in {list(ENV_IDS)}): "
+                         "build it with gymnasium.make_vec or quad2d.envs.make_vec")
+    return spec.id, {k: v for k, v in dict(spec.kwargs or {}).items() if k not in _GYM_KWARGS}
+
+
+def _attr(envs, name: str):
+    from ..envs import env_attr
+
+    return env_attr(envs, name)
+
+
+#: What :class:`ControllerPolicy` can give its controller: the true state, or what the observation reports of it.
+OBSERVE = ("true", "sensed")
 
 
 class ControllerPolicy:
     """A quad2d controller (``u = ctrl(t, x)``) acting through a vector env's rotor actions.
 
-    It reads the true states from the env and converts the thrusts it asks
+    It reads the true states from the env (or, with ``observe="sensed"``,
+    the states the env's observations were computed from: the sensors'
+    observed state or the Kalman filter's estimate when the env has
+    ``sensor_noise=``; the true state when its sensors are exact) and converts the thrusts it asks
     for into rotor commands in [-1, 1] (``action_mode="rotors"`` only) with the
     nominal vehicle's rotor limit: on a perturbed vehicle (domain
     randomisation) it knows no more than a learned policy does, so a rotor
@@ -79,12 +176,20 @@ class ControllerPolicy:
     ----------
     controller : callable
         ``u = controller(t, x)`` for x of shape (N, 6), u of shape (N, 2) in N.
+    observe : {"true", "sensed"}
+        Which state the controller is given (see above); default ``"true"``.
+
+    Notes
+    -----
+    The env (set by :func:`rollout`, or by hand as ``policy.env``) is read
+    through :func:`quad2d.envs.env_attr` only, so it may be wrapped.
     """
 
-    def __init__(self, controller):
+    def __init__(self, controller, observe: str = "true"):
         if not callable(controller):
             raise ValueError(f"controller must be callable as u = controller(t, x), got {type(controller).__name__}")
         self.controller = controller
+        self.observe = check_choice(observe, "observe", OBSERVE)
         self.env = None
 
     def act(self, obs) -> np.ndarray:
@@ -96,14 +201,20 @@ class ControllerPolicy:
             Ignored (the controller reads the states).
         """
         envs = self.env
-        batch = envs.batch
-        if batch.action_mode != "rotors":
+        if envs is None:
+            raise ValueError("ControllerPolicy has no env: rollout and evaluate set policy.env, or set it by hand")
+        if _attr(envs, "action_mode") != "rotors":
             raise ValueError("ControllerPolicy needs action_mode='rotors'")
-        u = self.controller(float(np.max(envs.episode_time)), batch.state)
+        x = _attr(envs, "state")
+        if self.observe == "sensed":
+            sensed = _attr(envs, "observed_state")
+            x = x if sensed is None else sensed
+        x = np.reshape(x, (-1, 6))  # a single env's (6,) as one row
+        u = self.controller(float(np.max(_attr(envs, "episode_time"))), x)
         F = np.stack([0.5 * (u[:, 0] + u[:, 1]), 0.5 * (u[:, 0] - u[:, 1])], axis=-1)
         # Like a learned policy, the controller knows only the nominal vehicle: it asks each rotor for a
         # fraction of the nominal limit, whatever the vehicle's own limit is.
-        F_max = batch.nominal.F_max
+        F_max = _attr(envs, "nominal_params").F_max
         return np.clip(2.0 * F / F_max - 1.0, -1.0, 1.0)
 
 
@@ -172,8 +283,11 @@ def rollout(policy, envs, seed, record: bool = False):
     ----------
     policy : object
         Has ``act(obs) -> actions`` for observations (N, obs_dim).
-    envs : quad2d.envs.QuadVectorEnv
-        The vector env (its autoreset starts new episodes, which are ignored).
+    envs : gymnasium.vector.VectorEnv
+        The vector env, native or wrapped (autoreset ``SAME_STEP``: it starts
+        new episodes, which are ignored); read through
+        :func:`quad2d.envs.env_attr` (``record`` needs ``state``,
+        ``final_states`` and ``applied_input``).
     seed : int or list of int
         Reset seed(s).
     record : bool
@@ -197,7 +311,8 @@ def rollout(policy, envs, seed, record: bool = False):
     final: dict = {}  # the task's info at each episode's end
     terminated = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
-    states, inputs = [envs.state], []
+    states: list = [_attr(envs, "state")] if record else []
+    inputs: list = []
     while alive.any():
         obs, r, term, trunc, infos = envs.step(policy.act(obs))
         ret += np.where(alive, r, 0.0)
@@ -209,9 +324,9 @@ def rollout(policy, envs, seed, record: bool = False):
                     final[k] = np.where(done, v, final.get(k, np.zeros(n)))
         terminated |= done & term
         if record:  # the state where an episode ended, not the next start
-            x_now = np.where(done[:, None], envs.final_states, envs.state)
+            x_now = np.where(done[:, None], _attr(envs, "final_states"), _attr(envs, "state"))
             states.append(np.where(alive[:, None], x_now, states[-1]))
-            inputs.append(np.where(alive[:, None], envs.batch.u, 0.0))
+            inputs.append(np.where(alive[:, None], _attr(envs, "applied_input"), 0.0))
         alive &= ~done
     out = {**final, "return": ret, "terminated": terminated, "steps": steps}
     if record:
@@ -220,7 +335,7 @@ def rollout(policy, envs, seed, record: bool = False):
 
 
 @one_blas_thread
-def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed: int = 0, env_kwargs=None) -> dict:
+def evaluate(policy, env_id="quad2d/Hover-v0", episodes: int | None = None, seed: int = 0, env_kwargs=None) -> dict:
     """Success rate, mean return and final-error percentiles over ``episodes`` unseen starts.
 
     Success (Hover): at the end of the episode within 5 cm of the target and
@@ -232,10 +347,15 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
     policy : object
         Has ``act(obs) -> actions`` (a :class:`~quad2d.learn.policy.Policy`
         or a :class:`ControllerPolicy`).
-    env_id : str
-        Environment id.
-    episodes : int
-        Number of episodes (one per sub-environment), seeds ``seed ... seed + episodes - 1``.
+    env_id : str or gymnasium.vector.VectorEnv
+        Environment id, or a vector env to evaluate on as it is (native,
+        wrapped, or ``gymnasium.make_vec(..., vectorization_mode="sync")``
+        with autoreset ``SAME_STEP``; see :func:`vector_env`); its spec says
+        whether it is Hover or Race (Race: :func:`evaluate_race` on it).
+    episodes : int, optional
+        Number of episodes (one per sub-environment), seeds ``seed ... seed + episodes - 1``;
+        default 1000 for an id (for a Race id, 100), the env's ``num_envs`` for an env
+        (which it must equal if given).
     seed : int
         First seed; ``0 <= seed`` and ``seed + episodes <= TRAIN_SEED_BASE`` (the starts are unseen in
         training), as for :func:`evaluate_race`.
@@ -251,14 +371,22 @@ def evaluate(policy, env_id: str = "quad2d/Hover-v0", episodes: int = 1000, seed
     """
     from ..envs.hover import success
 
+    given = not isinstance(env_id, str)
+    if given:
+        envs = vector_env(env_id, None if episodes is None else episodes, env_kwargs, "evaluate")
+        env_id, env_kwargs = env_identity(envs)
+        episodes = envs.num_envs
     if env_id == "quad2d/Race-v0":
-        return evaluate_race(policy, episodes, seed, env_kwargs)
+        return evaluate_race(policy, 100 if episodes is None else episodes, seed, env_kwargs,
+                             env=envs if given else None)
     if env_id != "quad2d/Hover-v0":
         raise ValueError(f"evaluate measures hover success or race laps: it takes quad2d/Hover-v0 or quad2d/Race-v0, "
                          f"got {env_id!r}")
-    episodes, seed = check_evaluation(episodes, seed, "evaluating {episodes} hover episodes",
+    episodes, seed = check_evaluation(1000 if episodes is None else episodes, seed,
+                                      "evaluating {episodes} hover episodes",
                                       _episode_bytes(policy, _max_steps(env_id, env_kwargs), record=False))
-    envs = make_vec(env_id, episodes, env_kwargs)
+    if not given:
+        envs = make_vec(env_id, episodes, env_kwargs)
     _check_fits(policy, envs)
     res = rollout(policy, envs, seed)
     crashed = res["terminated"]  # a hover episode ends early only by a crash
@@ -293,7 +421,7 @@ def _stats(values: np.ndarray, prefix: str) -> dict:
 
 @one_blas_thread
 def evaluate_race(policy, episodes: int = 100, seed: int = 0, env_kwargs=None, perturbation=None,
-                  return_laps: bool = False) -> dict:
+                  return_laps: bool = False, env=None) -> dict:
     """Fly one lap from each of ``episodes`` unseen starts of ``quad2d/Race-v0``: gates, crashes, lap times.
 
     Episode i starts from the env's own start noise with seed ``seed + i``
@@ -329,6 +457,12 @@ def evaluate_race(policy, episodes: int = 100, seed: int = 0, env_kwargs=None, p
         :data:`quad2d.envs.GUSTS` by the episode's own generator; ``"both"``.
     return_laps : bool
         Also return each episode's lap time (None where no lap was finished).
+    env : gymnasium.vector.VectorEnv, optional
+        Evaluate on this ``quad2d/Race-v0`` vector env as it is (native or
+        wrapped, ``episodes`` sub-environments, autoreset ``SAME_STEP``; its
+        options are its own, so ``env_kwargs`` must be None and the laps and
+        training conditions are not changed): read through
+        :func:`quad2d.envs.env_attr` (``"mass"`` needs ``set_vehicle_params``).
 
     Returns
     -------
@@ -356,26 +490,34 @@ def evaluate_race(policy, episodes: int = 100, seed: int = 0, env_kwargs=None, p
 
     perturbation = check_choice("none" if perturbation is None else perturbation, "perturbation",
                                 PERTURBATIONS)
-    if env_kwargs is None:
+    if env is not None:
+        envs = vector_env(env, episodes, env_kwargs, "evaluate_race")
+        if env_identity(envs)[0] != "quad2d/Race-v0":
+            raise ValueError(f"evaluate_race flies laps of quad2d/Race-v0, got an env of {env_identity(envs)[0]}")
+        env_kwargs = env_identity(envs)[1]
+        if perturbation in ("gust", "both"):
+            raise ValueError("a gust perturbation is an option of the env evaluate_race builds; a given env keeps "
+                             "its own options: build it with gusts=True instead")
+    elif env_kwargs is None:
         env_kwargs = getattr(policy, "env_kwargs", None)
     if env_kwargs is not None and not isinstance(env_kwargs, dict):
         raise ValueError(f"env_kwargs must be a dict of environment options, got {type(env_kwargs).__name__}")
     kw = _race_env_kwargs(env_kwargs, perturbation)
     n, seed = check_evaluation(episodes, seed, "evaluating {episodes} recorded race episodes",
                                _episode_bytes(policy, _max_steps("quad2d/Race-v0", kw), record=True))
-    envs = make_vec("quad2d/Race-v0", n, kw)
+    if env is None:
+        envs = make_vec("quad2d/Race-v0", n, kw)
     _check_fits(policy, envs)
-    batch = envs.batch
+    p = _attr(envs, "nominal_params")
     if perturbation in ("mass", "both"):
         # Set before the reset, which keeps them: no domain randomisation draws vehicles here.
-        p = batch.nominal
         factor = 1.0 + np.linspace(-MASS_ERROR, MASS_ERROR, n)
-        batch.set_params(np.arange(n), np.stack([p.m * factor, *np.broadcast_to([[p.I], [p.F_max], [p.drag]],
-                                                                                (3, n))], axis=-1))
+        _attr(envs, "set_vehicle_params")(np.arange(n), np.stack(
+            [p.m * factor, *np.broadcast_to([[p.I], [p.F_max], [p.drag]], (3, n))], axis=-1))
     res = rollout(policy, envs, seed, record=True)
-    track = envs.task.track
-    t = batch.control_period * np.arange(res["states"].shape[0])
-    log = follow(track, t, res["states"], batch.nominal.l)
+    track = _attr(envs, "task").track
+    t = _attr(envs, "control_period") * np.arange(res["states"].shape[0])
+    log = follow(track, t, res["states"], p.l)
     lap = log.lap_time
     finished = log.finished
     report = {

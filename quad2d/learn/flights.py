@@ -6,7 +6,7 @@ import numpy as np
 
 from .._checks import STATE_LABELS, as_vector, check_seed
 from ..simulate import Trajectory
-from .evaluate import ControllerPolicy, make_vec
+from .evaluate import ControllerPolicy, _attr, make_vec
 
 __all__ = ["fly"]
 
@@ -47,18 +47,18 @@ def fly(policy, env_id: str = "quad2d/Race-v0", seed: int = 0, state=None, env_k
         policy.env = envs
     options = None if state is None else {"state": as_vector(state, 6, "state", STATE_LABELS)[None]}
     obs, _ = envs.reset(seed=seed, options=options)
-    params = envs.batch.params
-    xs, us = [envs.state[0]], []
+    params = _attr(envs, "flown_params")
+    xs, us = [_attr(envs, "state")[0]], []
     crashed = False
     while True:
         obs, _, term, trunc, infos = envs.step(policy.act(obs))
-        us.append(envs.batch.u[0])
+        us.append(_attr(envs, "applied_input")[0])
         if term[0] or trunc[0]:
-            xs.append(envs.final_states[0])
+            xs.append(_attr(envs, "final_states")[0])
             # A task that reports no "crashed" (Hover) ends an episode early only by a crash.
             crashed = bool(term[0]) and bool(infos["final_info"].get("crashed", np.ones(1))[0])
             break
-        xs.append(envs.state[0])
+        xs.append(_attr(envs, "state")[0])
     us.append(us[-1])
-    t = envs.batch.control_period * np.arange(len(xs))
+    t = _attr(envs, "control_period") * np.arange(len(xs))
     return Trajectory(t, np.array(xs), np.array(us), "crash" if crashed else None, params, "rk4")

@@ -24,7 +24,7 @@ from .._checks import check_fraction
 from ._threads import one_blas_thread
 from ._validate import check_fields, check_training_memory, learner_args
 from .adam import Adam
-from .evaluate import TRAIN_SEED_BASE, make_vec
+from .evaluate import TRAIN_SEED_BASE, _attr as env_attr, env_identity, make_vec, vector_env
 from .gaussian import log_prob, surrogate
 from .mlp import MLP
 from .policy import Policy
@@ -154,13 +154,17 @@ def _clip_norm(g, limit):
 
 
 @one_blas_thread
-def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig | None = None, env_kwargs=None,
+def train_ppo(env_id="quad2d/Hover-v0", seed: int = 0, config: PPOConfig | None = None, env_kwargs=None,
               progress=None, callback=None) -> tuple:
     """Train a Gaussian policy with PPO on the native vector env.
 
     Parameters
     ----------
-    env_id : str
+    env_id : str or gymnasium.vector.VectorEnv
+        Environment id, or a vector env to train on as it is (native or in
+        vector wrappers, with as many sub-environments as the config asks,
+        autoreset ``SAME_STEP``; see :func:`quad2d.learn.evaluate.vector_env`);
+        the policy records its spec's id and options.
     seed : int
         Seeds the networks, the action noise, the minibatch order and the starts.
     config : PPOConfig, optional
@@ -188,11 +192,13 @@ def train_ppo(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: PPOConfig 
     check_training_memory(f"PPO with {cfg.envs} sub-environments x {cfg.steps} steps", cfg.envs, 32 * cfg.steps,
                           cfg.hidden, 2 * cfg.envs * cfg.steps)
     rng = np.random.default_rng(seed)
-    envs = make_vec(env_id, cfg.envs, env_kwargs)
+    envs = (make_vec(env_id, cfg.envs, env_kwargs) if isinstance(env_id, str)
+            else vector_env(env_id, cfg.envs, env_kwargs, "PPO"))
+    env_id, env_kwargs = env_identity(env_id, env_kwargs)
     n_obs = envs.single_observation_space.shape[0]
     actor = MLP((n_obs, *cfg.hidden, 2), squash=False)
     critic = MLP((n_obs, *cfg.hidden, 1), squash=False)
-    theta = actor.init(rng, output_scale=0.01, output=envs.batch.hover_action)  # mean starts at hover
+    theta = actor.init(rng, output_scale=0.01, output=env_attr(envs, "hover_action"))  # mean starts at hover
     theta_v = critic.init(rng, output_scale=1.0)
     log_std = np.full(2, cfg.init_log_std)
     opt_pi, opt_v = Adam(theta.size + 2, lr=cfg.lr), Adam(theta_v.size, lr=cfg.lr_value)

@@ -24,7 +24,7 @@ from .._checks import check_fraction
 from ._threads import one_blas_thread
 from ._validate import check_fields, check_training_memory, episode_steps, learner_args
 from .adam import Adam
-from .evaluate import TRAIN_SEED_BASE, make_vec
+from .evaluate import TRAIN_SEED_BASE, _attr as env_attr, env_identity, make_vec, vector_env
 from .gaussian import log_prob, surrogate
 from .mlp import MLP
 from .policy import Policy
@@ -93,13 +93,17 @@ def rewards_to_go(rewards, alive, gamma: float) -> np.ndarray:
 
 
 @one_blas_thread
-def train_reinforce(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: ReinforceConfig | None = None,
+def train_reinforce(env_id="quad2d/Hover-v0", seed: int = 0, config: ReinforceConfig | None = None,
                     env_kwargs=None, progress=None, callback=None) -> tuple:
     """Train a Gaussian policy with REINFORCE and a time-dependent mean baseline.
 
     Parameters
     ----------
-    env_id : str
+    env_id : str or gymnasium.vector.VectorEnv
+        Environment id, or a vector env to train on as it is (native or in
+        vector wrappers, with as many sub-environments as the config asks,
+        autoreset ``SAME_STEP``; see :func:`quad2d.learn.evaluate.vector_env`);
+        the policy records its spec's id and options.
     seed : int
     config : ReinforceConfig, optional
     env_kwargs : dict, optional
@@ -121,15 +125,17 @@ def train_reinforce(env_id: str = "quad2d/Hover-v0", seed: int = 0, config: Rein
     check_training_memory(f"REINFORCE with {cfg.envs} episodes of up to {T_max} steps", cfg.envs, 24 * T_max,
                           cfg.hidden, cfg.envs * T_max)
     rng = np.random.default_rng(seed)
-    envs = make_vec(env_id, cfg.envs, env_kwargs)
+    envs = (make_vec(env_id, cfg.envs, env_kwargs) if isinstance(env_id, str)
+            else vector_env(env_id, cfg.envs, env_kwargs, "REINFORCE"))
+    env_id, env_kwargs = env_identity(env_id, env_kwargs)
     n_obs = envs.single_observation_space.shape[0]
     net = MLP((n_obs, *cfg.hidden, 2), squash=False)
-    theta = net.init(rng, output_scale=0.01, output=envs.batch.hover_action)
+    theta = net.init(rng, output_scale=0.01, output=env_attr(envs, "hover_action"))
     log_std = np.full(2, cfg.init_log_std)
     opt = Adam(theta.size + 2, lr=cfg.lr)
     history, steps, clock = [], 0, TrainingClock()
     bar = Progress(cfg.iterations, "REINFORCE", progress)
-    T, N = envs.max_steps, cfg.envs
+    T, N = env_attr(envs, "max_steps"), cfg.envs
     for it in range(cfg.iterations):
         obs, _ = envs.reset(seed=(TRAIN_SEED_BASE + rng.integers(0, 2**31, N)).tolist())
         O = np.zeros((T, N, n_obs)); A = np.zeros((T, N, 2)); R = np.zeros((T, N)); alive = np.zeros((T, N), bool)
