@@ -45,6 +45,7 @@ from .lqr import LQR, default_weights, riccati_residual
 from .metrics import position_error, rms, settling_time
 from .mpc import MPC
 from .nmpc import SampledReference, TrackingMPC
+from .sampled import SampledController
 
 __all__ = [
     "Controller",
@@ -58,6 +59,7 @@ __all__ = [
     "default_weights",
     "riccati_residual",
     "LQI",
+    "SampledController",
     "MPC",
     "TrackingMPC",
     "SampledReference",

@@ -42,12 +42,13 @@ import math
 
 import numpy as np
 
-from .._checks import check_finite, real_number, whole_number
+from .._checks import check_finite, real_number
 from .._checks import positive_number as positive
 from ..params import Params
-from ._base import Controller, check_target, hover_input, wrap_angle
+from ._base import check_target, hover_input, wrap_angle
 from .linearization import linearize
 from .lqr import _weight, default_weights
+from .sampled import SampledController
 
 __all__ = ["MPC", "discretize", "MAX_HORIZON", "MAX_VEHICLES", "DEFAULT_SOLVER_SETTINGS"]
 
@@ -67,9 +68,6 @@ DEFAULT_SOLVER_SETTINGS = {
     "polishing": True,
     "warm_starting": True,
 }
-
-#: Relative slack on the sample period: a call within it of the next sample instant re-solves.
-_PERIOD_SLACK = 1e-6
 
 
 def discretize(A, B, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -111,7 +109,7 @@ def discretize(A, B, dt: float) -> tuple[np.ndarray, np.ndarray]:
     return E[:n, :n], E[:n, n:]
 
 
-class MPC(Controller):
+class MPC(SampledController):
     """Linear MPC about hover: rotor limits (and optional state limits) as hard constraints.
 
     A stateful policy for :func:`quad2d.simulate` with a sample period of its
@@ -125,6 +123,7 @@ class MPC(Controller):
     a time before its last solve, or with a different batch shape, starts a new
     run (plans and warm starts forgotten); so does :meth:`reset`.
 
+    The sample and hold is :class:`~quad2d.control.SampledController`'s.
     :meth:`command` solves and holds as a call does (it is the same law before
     the rotor limits; the plan keeps the thrusts within them to OSQP's
     tolerance, and a call clips what is left).
@@ -237,15 +236,17 @@ class MPC(Controller):
     (True, 0)
     """
 
+    MAX_VEHICLES = MAX_VEHICLES
+    MAX_HORIZON = MAX_HORIZON
+    problem = "QP"
+
     def __init__(self, params: Params = Params(), target=(0.0, 0.0), Q=None, R=None, horizon: int = 20,
                  dt: float = 0.02, phi_max: float | None = None, z_min: float | None = None,
                  solver_settings: dict | None = None):
         from scipy.linalg import solve_discrete_are
 
-        super().__init__(params)
+        super().__init__(params, horizon, dt, last_resort="lqr")
         self.target = check_target(target)
-        self.horizon = whole_number(horizon, "horizon", low=1, high=MAX_HORIZON, what=" (samples)")
-        self.dt = positive(dt, "dt", "s")
         Q0, R0 = default_weights(params)
         self.Q = Q0 if Q is None else _weight(Q, 6, "Q", definite=False)
         self.R = R0 if R is None else _weight(R, 2, "R", definite=True)
@@ -284,9 +285,6 @@ class MPC(Controller):
         self.x_target = np.concatenate([self.target, np.zeros(4)])
         self.u_hover = hover_input(params)
         self._build_qp()
-        self.stats: dict = {"solves": 0, "solved": 0, "fallbacks": 0, "shifted": 0, "lqr": 0,
-                            "iterations": 0, "status": {}}
-        self.reset()
 
     # -- the QP ----------------------------------------------------------------------------
 
@@ -407,42 +405,12 @@ class MPC(Controller):
 
     # -- running ---------------------------------------------------------------------------
 
-    @property
-    def fallbacks(self) -> int:
-        """How many solves fell back (shifted plan or LQR), over the controller's life."""
-        return int(self.stats["fallbacks"])
-
-    def reset(self) -> None:
-        """Forget plans, warm starts and the held input: the next call starts a new run."""
-        N = self.horizon
-        self._t_solve: float | None = None
-        self._shape: tuple | None = None  # of the run's states: (6,) or (n, 6)
-        self._held = np.zeros((0, 2))  # the input of the last solve, per vehicle
-        self._plans = np.zeros((0, N, 2))
-        self._states = np.zeros((0, N + 1, 6))
-        self._age = np.zeros(0, dtype=int)  # samples since each plan was solved; -1: none
-        self._warm: list = []
-
-    @property
-    def plan(self) -> np.ndarray | None:
-        """Inputs ``[u1, u2]`` (N) of each vehicle's last solved plan, shape (N, 2) or (n, N, 2)."""
-        if self._shape is None:
-            return None
-        return self._plans[0].copy() if self._shape == (6,) else self._plans.copy()
-
-    @property
-    def predicted(self) -> np.ndarray | None:
-        """States predicted by each vehicle's last plan, shape (N + 1, 6) or (n, N + 1, 6)."""
-        if self._shape is None:
-            return None
-        return self._states[0].copy() if self._shape == (6,) else self._states.copy()
-
     def _error(self, x: np.ndarray) -> np.ndarray:
         dx = x - self.x_target
         dx[..., 2] = wrap_angle(dx[..., 2])
         return dx
 
-    def _check_start(self, X: np.ndarray) -> None:
+    def _start_run(self, X: np.ndarray) -> None:
         """Raise unless every state of a run's start satisfies the state limits."""
         tol = 1e-9
         for i, x in enumerate(X):
@@ -455,31 +423,7 @@ class MPC(Controller):
                 raise ValueError(f"the start{where} violates the height limit: z = {x[1]:.6g} m < "
                                  f"z_min = {self.z_min:g} m")
 
-    def _command(self, t, x):
-        X = x.reshape(-1, 6)
-        n = len(X)
-        if n > MAX_VEHICLES:
-            raise ValueError(f"MPC solves one QP per vehicle and serves at most {MAX_VEHICLES} vehicles, "
-                             f"got a batch of {n}")
-        new_run = self._t_solve is None or x.shape != self._shape or t < self._t_solve
-        if not new_run and t - self._t_solve < self.dt * (1.0 - _PERIOD_SLACK):
-            return self._held.reshape(x.shape[:-1] + (2,)).copy()
-        if new_run:
-            self._check_start(X)
-            N = self.horizon
-            self._shape = x.shape
-            self._plans = np.zeros((n, N, 2))
-            self._states = np.zeros((n, N + 1, 6))
-            self._age = np.full(n, -1)  # -1: no plan yet
-            self._warm = [None] * n
-        held = np.empty((n, 2))
-        for i in range(n):
-            held[i] = self._solve_one(i, X[i])
-        self._t_solve = t
-        self._held = held
-        return held.reshape(x.shape[:-1] + (2,)).copy()
-
-    def _solve_one(self, i: int, x: np.ndarray) -> np.ndarray:
+    def _solve_vehicle(self, i: int, x: np.ndarray, context=None) -> np.ndarray:
         """Solve vehicle ``i``'s QP from state ``x``; its input, or the fallback's."""
         dx = self._error(x)
         self._l[:6] = self._u[:6] = -dx
@@ -498,21 +442,10 @@ class MPC(Controller):
         stats["status"][status] = stats["status"].get(status, 0) + 1
         w = np.array(res.x, dtype=float)
         if res.info.status_val == self._solved_status and w.shape == self._q.shape and np.all(np.isfinite(w)):
-            stats["solved"] += 1
-            self._warm[i] = (w, np.array(res.y, dtype=float))
             U = w[self._nX:].reshape(self.horizon, 2)
-            self._plans[i] = self.u_hover + U
-            self._states[i] = self.x_target + w[:self._nX].reshape(self.horizon + 1, 6)
-            self._age[i] = 0
-            return self._plans[i, 0]
-        stats["fallbacks"] += 1
-        if 0 <= self._age[i] < self.horizon - 1:  # the last plan, one sample on
-            stats["shifted"] += 1
-            self._age[i] += 1
-            return self._plans[i, self._age[i]]
-        stats["lqr"] += 1
-        self._age[i] = -1
-        return self.u_hover - self.K_d @ dx
+            return self._store(i, self.u_hover + U, self.x_target + w[:self._nX].reshape(self.horizon + 1, 6),
+                               (w, np.array(res.y, dtype=float)))
+        return self._fall_back(i, self.u_hover - self.K_d @ dx)  # the last plan one sample on, else discrete LQR
 
     def __repr__(self) -> str:
         return (f"MPC(target=({self.target[0]:g}, {self.target[1]:g}), horizon={self.horizon}, dt={self.dt:g}, "

@@ -54,13 +54,13 @@ import time
 import numpy as np
 
 from .._checks import whole_number
-from .._checks import positive_number as positive
 from ..params import Params
-from ._base import Controller, wrap_angle
+from ._base import wrap_angle
 from .flatness import _check_derivatives, _flat_map
 from .linearization import linearize
 from .lqr import _weight, default_weights
-from .mpc import _PERIOD_SLACK, discretize
+from .mpc import discretize
+from .sampled import SampledController
 
 __all__ = ["TrackingMPC", "SampledReference", "solve_counted", "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
 
@@ -167,15 +167,16 @@ class SampledReference:
         return x, self.u[k]
 
 
-class TrackingMPC(Controller):
+class TrackingMPC(SampledController):
     """Nonlinear MPC that tracks a reference path, with the rotor limits as hard bounds.
 
     A stateful policy for :func:`quad2d.simulate`, held between its samples as
-    :class:`~quad2d.control.MPC` is: a call at time ``t`` re-solves from the
-    state it is given when ``t`` is at least one period ``dt`` after the last
-    solve, and otherwise returns that solve's input again (zero-order hold); a
-    call at an earlier time, or with another batch shape, starts a new run;
-    so does :meth:`reset`.  A batch of states (shape (n, 6), n <= 20) is
+    :class:`~quad2d.control.MPC` is (both are
+    :class:`~quad2d.control.SampledController`): a call at time ``t``
+    re-solves from the state it is given when ``t`` is at least one period
+    ``dt`` after the last solve, and otherwise returns that solve's input
+    again (zero-order hold); a call at an earlier time, or with another batch
+    shape, starts a new run; so does :meth:`reset`.  A batch of states (shape (n, 6), n <= 20) is
     solved one vehicle at a time, each warm started from its own last plan.
 
     Parameters
@@ -252,19 +253,19 @@ class TrackingMPC(Controller):
 
     #: Most vehicles one controller serves (one NLP per vehicle and sample).
     MAX_VEHICLES = 20
+    MAX_HORIZON = MAX_HORIZON
+    problem = "NLP"
 
     def __init__(self, params: Params = Params(), reference=None, Q=None, R=None, horizon: int = 20,
                  dt: float = 0.02, substeps: int = 2, ipopt_options: dict | None = None):
         from scipy.linalg import solve_discrete_are
 
-        super().__init__(params)
+        super().__init__(params, horizon, dt, last_resort="feedforward", timed=True)
         if not (callable(reference) or isinstance(reference, SampledReference)):
             raise ValueError("reference must be a callable t -> (position, velocity, acceleration, jerk, snap), "
                              f"e.g. figure_eight(), or a SampledReference; got {type(reference).__name__}")
         self.reference = reference
-        self.horizon = whole_number(horizon, "horizon", low=1, high=MAX_HORIZON, what=" (samples)")
         self.substeps = whole_number(substeps, "substeps", low=1, high=MAX_SUBSTEPS, what=" (RK4 steps per sample)")
-        self.dt = positive(dt, "dt", "s")
         Q0, R0 = default_weights(params)
         self.Q = Q0 if Q is None else _weight(Q, 6, "Q", definite=False)
         self.R = R0 if R is None else _weight(R, 2, "R", definite=True)
@@ -283,9 +284,6 @@ class TrackingMPC(Controller):
                              f"penalise every drifting direction of the hover model ({exc})") from exc
         self.reference_state(0.0)  # fail early on a malformed reference
         self._build()
-        self.stats: dict = {"solves": 0, "solved": 0, "fallbacks": 0, "shifted": 0, "feedforward": 0,
-                            "iterations": 0, "status": {}, "seconds": []}
-        self.reset()
 
     # -- the reference -----------------------------------------------------------------------
 
@@ -381,59 +379,9 @@ class TrackingMPC(Controller):
 
     # -- running -----------------------------------------------------------------------------
 
-    @property
-    def fallbacks(self) -> int:
-        """How many solves fell back (shifted plan or feed-forward), over the controller's life."""
-        return int(self.stats["fallbacks"])
-
-    def reset(self) -> None:
-        """Forget plans, warm starts and the held input: the next call starts a new run."""
-        N = self.horizon
-        self._t_solve: float | None = None
-        self._shape: tuple | None = None
-        self._held = np.zeros((0, 2))
-        self._plans = np.zeros((0, N, 2))
-        self._states = np.zeros((0, N + 1, 6))
-        self._age = np.zeros(0, dtype=int)
-        self._warm: list = []
-
-    @property
-    def plan(self) -> np.ndarray | None:
-        """Inputs ``[u1, u2]`` (N) of each vehicle's last solved plan, shape (N, 2) or (n, N, 2)."""
-        if self._shape is None:
-            return None
-        return self._plans[0].copy() if self._shape == (6,) else self._plans.copy()
-
-    @property
-    def predicted(self) -> np.ndarray | None:
-        """States predicted by each vehicle's last plan, shape (N + 1, 6) or (n, N + 1, 6)."""
-        if self._shape is None:
-            return None
-        return self._states[0].copy() if self._shape == (6,) else self._states.copy()
-
-    def _command(self, t, x):
-        X = x.reshape(-1, 6)
-        n = len(X)
-        if n > self.MAX_VEHICLES:
-            raise ValueError(f"TrackingMPC solves one NLP per vehicle and serves at most {self.MAX_VEHICLES} "
-                             f"vehicles, got a batch of {n}")
-        new_run = self._t_solve is None or x.shape != self._shape or t < self._t_solve
-        if not new_run and t - self._t_solve < self.dt * (1.0 - _PERIOD_SLACK):
-            return self._held.reshape(x.shape[:-1] + (2,)).copy()
-        if new_run:
-            N = self.horizon
-            self._shape = x.shape
-            self._plans = np.zeros((n, N, 2))
-            self._states = np.zeros((n, N + 1, 6))
-            self._age = np.full(n, -1)
-            self._warm = [None] * n
-        x_ref, u_ref = self._samples(float(t))
-        held = np.empty((n, 2))
-        for i in range(n):
-            held[i] = self._solve_one(i, X[i], x_ref, u_ref)
-        self._t_solve = t
-        self._held = held
-        return held.reshape(x.shape[:-1] + (2,)).copy()
+    def _prepare(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The reference's samples over the horizon from ``t``, shared by the vehicles."""
+        return self._samples(float(t))
 
     def _guess(self, i: int, x: np.ndarray, x_ref: np.ndarray, u_ref: np.ndarray) -> tuple:
         """The initial point: the last solution one sample on, else the reference from the measured state."""
@@ -454,9 +402,10 @@ class TrackingMPC(Controller):
             Fs = np.clip(Fs, 0.0, float(self.params.F_max))
         return np.concatenate([Xs.ravel(), Fs.ravel()]), None, None
 
-    def _solve_one(self, i: int, x: np.ndarray, x_ref: np.ndarray, u_ref: np.ndarray) -> np.ndarray:
+    def _solve_vehicle(self, i: int, x: np.ndarray, context: tuple) -> np.ndarray:
         """Solve vehicle ``i``'s NLP from state ``x``; its first input, or the fallback's."""
         N = self.horizon
+        x_ref, u_ref = context
         x = x.copy()
         x[2] = x_ref[0, 2] + float(wrap_angle(x[2] - x_ref[0, 2]))  # the turn nearest the reference's
         w0, lam_x, lam_g = self._guess(i, x, x_ref, u_ref)
@@ -465,25 +414,13 @@ class TrackingMPC(Controller):
         args = {"x0": w0, "p": par, "lbx": self._lbx, "ubx": self._ubx, "lbg": 0.0, "ubg": 0.0}
         if lam_x is not None:
             args["lam_x0"], args["lam_g0"] = lam_x, lam_g
-        stats = self.stats
-        solved, w, lam_x, lam_g = solve_counted(self._solver, args, stats)
+        solved, w, lam_x, lam_g = solve_counted(self._solver, args, self.stats)
         if solved:
-            stats["solved"] += 1
-            self._warm[i] = (w, lam_x, lam_g)
             F = w[self._nX:].reshape(N, 2)
-            self._plans[i] = np.stack([F[:, 0] + F[:, 1], F[:, 0] - F[:, 1]], axis=1)
-            self._states[i] = w[:self._nX].reshape(N + 1, 6)
-            self._age[i] = 0
-            return self._plans[i, 0]
-        stats["fallbacks"] += 1
+            return self._store(i, np.stack([F[:, 0] + F[:, 1], F[:, 0] - F[:, 1]], axis=1),
+                               w[:self._nX].reshape(N + 1, 6), (w, lam_x, lam_g))
         self._warm[i] = None
-        if 0 <= self._age[i] < N - 1:
-            stats["shifted"] += 1
-            self._age[i] += 1
-            return self._plans[i, self._age[i]]
-        stats["feedforward"] += 1
-        self._age[i] = -1
-        return u_ref[0].copy()
+        return self._fall_back(i, u_ref[0])  # the last plan one sample on, else the feed-forward
 
     def __repr__(self) -> str:
         return (f"TrackingMPC(horizon={self.horizon}, dt={self.dt:g}, substeps={self.substeps}, "

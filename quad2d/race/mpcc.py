@@ -52,7 +52,7 @@ import numpy as np
 
 from .._checks import as_float_array, check_finite, real_number, whole_number
 from .._checks import positive_number as positive
-from ..control import Controller
+from ..control import SampledController
 from ..control.nmpc import solve_counted
 from ..params import Params
 from .tracks import Track
@@ -69,7 +69,6 @@ MAX_PATH_POINTS = 100_000
 #: IPOPT options used unless ``ipopt_options`` overrides them.
 DEFAULT_IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "max_iter": 150,
                          "warm_start_init_point": "yes", "mu_init": 1e-3}
-_PERIOD_SLACK = 1e-6
 
 
 class ContouringPath:
@@ -227,24 +226,21 @@ class ContouringPath:
 
 
 class _Run:
-    """One vehicle's memory between samples: its progress, last plan and warm start."""
+    """One vehicle's memory between samples beyond its plan (which the base keeps): its progress and last thrusts."""
 
-    __slots__ = ("theta", "plan", "predicted", "progress_plan", "F_last", "warm", "age")
+    __slots__ = ("theta", "progress_plan", "F_last")
 
     def __init__(self):
         self.theta: float | None = None
-        self.plan: np.ndarray | None = None
-        self.predicted: np.ndarray | None = None
         self.progress_plan: np.ndarray | None = None
         self.F_last: np.ndarray | None = None
-        self.warm: tuple | None = None
-        self.age = -1
 
 
-class ContouringMPC(Controller):
+class ContouringMPC(SampledController):
     """MPCC racer: the thrusts that carry the vehicle farthest along a path over the horizon.
 
-    A stateful policy for :func:`quad2d.simulate`, held between its samples:
+    A stateful policy for :func:`quad2d.simulate`, held between its samples
+    (:class:`quad2d.control.SampledController`):
     a call at time ``t`` re-solves from the state it is given when ``t`` is at
     least one period ``dt`` after the last solve; a call at an earlier time
     starts a new run (progress, plan and warm start forgotten), as does
@@ -307,19 +303,21 @@ class ContouringMPC(Controller):
         that are not a dict.
     """
 
+    MAX_VEHICLES = MAX_VEHICLES
+    MAX_HORIZON = MAX_HORIZON
+    problem = "NLP"
+
     def __init__(self, params: Params, path: ContouringPath, horizon: int = 20, dt: float = 0.02,
                  substeps: int = 2, progress: float = 5.0, contour: float = 40.0, lag: float = 40.0,
                  smooth: float = 0.05, rate: float = 0.002, corridor: float | None = None, v_max: float = 15.0,
                  ipopt_options: dict | None = None):
-        super().__init__(params)
+        super().__init__(params, horizon, dt, last_resort="hover", timed=True)
         if params.F_max is None:
             raise ValueError("ContouringMPC needs rotor limits: params.F_max must be a number (N)")
         if not isinstance(path, ContouringPath):
             raise ValueError(f"path must be a quad2d.race.ContouringPath, got {type(path).__name__}")
         self.path = path
-        self.horizon = whole_number(horizon, "horizon", low=1, high=MAX_HORIZON, what=" (samples)")
         self.substeps = whole_number(substeps, "substeps", low=1, high=20, what=" (RK4 steps per sample)")
-        self.dt = positive(dt, "dt", "s")
         self.progress = positive(progress, "progress", "per m")
         self.contour = positive(contour, "contour", "1/m^2")
         self.lag = positive(lag, "lag", "1/m^2")
@@ -334,9 +332,6 @@ class ContouringMPC(Controller):
             options.update(ipopt_options)
         self.ipopt_options = options
         self._build()
-        self.stats: dict = {"solves": 0, "solved": 0, "fallbacks": 0, "shifted": 0, "hover": 0, "iterations": 0,
-                            "status": {}, "seconds": []}
-        self.reset()
 
     def _build(self) -> None:
         import casadi as ca
@@ -405,52 +400,51 @@ class ContouringMPC(Controller):
 
     # -- running -----------------------------------------------------------------------------
 
-    @property
-    def fallbacks(self) -> int:
-        """How many solves fell back (shifted plan or hover thrust), over the controller's life."""
-        return int(self.stats["fallbacks"])
-
     def reset(self) -> None:
         """Forget progress, plans and warm starts: the next call starts a new run."""
-        self._t_solve: float | None = None
-        self._shape: tuple | None = None
+        super().reset()
         self._runs: list[_Run] = []
-        self._held = np.zeros((0, 2))
 
-    def _each(self, name: str, shape: tuple):
-        """A per-vehicle attribute: the one vehicle's (or None), or every vehicle's stacked (NaN where none)."""
+    def _start_run(self, X: np.ndarray) -> None:
+        self._runs = [_Run() for _ in X]
+
+    def _each(self, values: list, shape: tuple):
+        """A per-vehicle value: the one vehicle's (or None), or every vehicle's stacked (NaN where none)."""
         if self._shape is None:
             return None
-        values = [getattr(r, name) for r in self._runs]
         if self._shape == (6,):
             return values[0]
         return np.stack([np.full(shape, np.nan) if v is None else np.asarray(v, dtype=float) for v in values])
 
+    def _solved(self, stored: np.ndarray) -> list:
+        """Each vehicle's copy of ``stored`` (the base's plans or predictions), None where it has solved none."""
+        return [stored[i].copy() if done else None for i, done in enumerate(self._planned)]
+
     @property
     def theta(self):
         """Progress at the last solve, m along the path: a float (one vehicle), shape (n,) for n, or None."""
-        return self._each("theta", ())
+        return self._each([r.theta for r in self._runs], ())
 
     @property
     def plan(self):
         """Planned inputs ``[u1, u2]`` (N) of the last solve, shape (N, 2) or (n, N, 2), or None."""
-        return self._each("plan", (self.horizon, 2))
+        return self._each(self._solved(self._plans), (self.horizon, 2))
 
     @property
     def predicted(self):
         """Planned states, shape (N + 1, 6) or (n, N + 1, 6), or None."""
-        return self._each("predicted", (self.horizon + 1, 6))
+        return self._each(self._solved(self._states), (self.horizon + 1, 6))
 
     @property
     def progress_plan(self):
         """Planned progress ``theta[k]`` (m), shape (N + 1,) or (n, N + 1), or None."""
-        return self._each("progress_plan", (self.horizon + 1,))
+        return self._each([r.progress_plan for r in self._runs], (self.horizon + 1,))
 
-    def _guess(self, run: "_Run", x: np.ndarray, theta: float) -> np.ndarray:
+    def _guess(self, warm, x: np.ndarray, theta: float) -> np.ndarray:
         N = self.horizon
         i0, i1, i2 = self._slices
-        if run.warm is not None:
-            w = run.warm[0]
+        if warm is not None:
+            w = warm[0]
             X = w[:i0].reshape(N + 1, 6)
             Th = w[i0:i1]
             Fs = w[i1:i2].reshape(N, 2)
@@ -471,60 +465,32 @@ class ContouringMPC(Controller):
         Fs = np.full((N, 2), min(hover, float(F_max)))
         return np.concatenate([X.ravel(), Th, Fs.ravel(), np.zeros(N)])
 
-    def _command(self, t, x):
-        X = x.reshape(-1, 6)
-        n = len(X)
-        if n > MAX_VEHICLES:
-            raise ValueError(f"ContouringMPC solves one NLP per vehicle and serves at most {MAX_VEHICLES} vehicles, "
-                             f"got a batch of {n}")
-        new_run = self._t_solve is None or x.shape != self._shape or t < self._t_solve
-        if not new_run and t - self._t_solve < self.dt * (1.0 - _PERIOD_SLACK):
-            return self._held.reshape(x.shape[:-1] + (2,)).copy()
-        if new_run:
-            self.reset()
-            self._shape = x.shape
-            self._runs = [_Run() for _ in range(n)]
-        held = np.empty((n, 2))
-        for i, run in enumerate(self._runs):
-            # a new run starts at the path's beginning: a lap whose run-out passes by the start must not
-            # be taken for its end
-            theta = self.path.project(X[i, :2], near=0.0 if run.theta is None else run.theta)
-            held[i] = self._solve(run, X[i].copy(), theta)
-        self._t_solve = t
-        self._held = held
-        return held.reshape(x.shape[:-1] + (2,)).copy()
-
-    def _solve(self, run: "_Run", x: np.ndarray, theta: float) -> np.ndarray:
+    def _solve_vehicle(self, i: int, x: np.ndarray, context=None) -> np.ndarray:
+        """Solve vehicle ``i``'s NLP from state ``x``; its first input, or the fallback's."""
+        run = self._runs[i]
+        # a new run starts at the path's beginning: a lap whose run-out passes by the start must not
+        # be taken for its end
+        theta = self.path.project(x[:2], near=0.0 if run.theta is None else run.theta)
+        x = x.copy()
         N = self.horizon
         i0, i1, i2 = self._slices
         p = self.params
         F_prev = run.F_last if run.F_last is not None else np.full(2, 0.5 * p.m * p.g)
-        args = {"x0": self._guess(run, x, theta), "p": np.concatenate([x, [theta], F_prev]), "lbx": self._lbx,
+        warm = self._warm[i]
+        args = {"x0": self._guess(warm, x, theta), "p": np.concatenate([x, [theta], F_prev]), "lbx": self._lbx,
                 "ubx": self._ubx, "lbg": self._lbg, "ubg": self._ubg}
-        if run.warm is not None:
-            args["lam_x0"], args["lam_g0"] = run.warm[1], run.warm[2]
-        stats = self.stats
-        solved, w, lam_x, lam_g = solve_counted(self._solver, args, stats)
+        if warm is not None:
+            args["lam_x0"], args["lam_g0"] = warm[1], warm[2]
+        solved, w, lam_x, lam_g = solve_counted(self._solver, args, self.stats)
         run.theta = theta
         if solved:
-            stats["solved"] += 1
-            run.warm = (w, lam_x, lam_g)
             Fs = w[i1:i2].reshape(N, 2)
-            run.plan = np.stack([Fs[:, 0] + Fs[:, 1], Fs[:, 0] - Fs[:, 1]], axis=1)
-            run.predicted = w[:i0].reshape(N + 1, 6)
             run.progress_plan = w[i0:i1].copy()
-            run.age = 0
             run.F_last = Fs[0].copy()
-            return run.plan[0].copy()
-        stats["fallbacks"] += 1
-        run.warm = None
-        if run.plan is not None and 0 <= run.age < N - 1:
-            stats["shifted"] += 1
-            run.age += 1
-            return run.plan[run.age].copy()
-        stats["hover"] += 1
-        run.age = -1
-        return np.array([p.m * p.g, 0.0])
+            return self._store(i, np.stack([Fs[:, 0] + Fs[:, 1], Fs[:, 0] - Fs[:, 1]], axis=1),
+                               w[:i0].reshape(N + 1, 6), (w, lam_x, lam_g))
+        self._warm[i] = None
+        return self._fall_back(i, [p.m * p.g, 0.0])  # the last plan one sample on, else hovering thrust
 
     def __repr__(self) -> str:
         return (f"ContouringMPC(horizon={self.horizon}, dt={self.dt:g}, progress={self.progress:g}, "
