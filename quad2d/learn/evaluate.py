@@ -354,8 +354,7 @@ def evaluate(policy, env_id="quad2d/Hover-v0", episodes: int | None = None, seed
         whether it is Hover or Race (Race: :func:`evaluate_race` on it).
     episodes : int, optional
         Number of episodes (one per sub-environment), seeds ``seed ... seed + episodes - 1``;
-        default 1000 for an id (for a Race id, 100), the env's ``num_envs`` for an env
-        (which it must equal if given).
+        default 1000 for an id, the env's ``num_envs`` for an env (which it must equal if given).
     seed : int
         First seed; ``0 <= seed`` and ``seed + episodes <= TRAIN_SEED_BASE`` (the starts are unseen in
         training), as for :func:`evaluate_race`.
@@ -377,8 +376,9 @@ def evaluate(policy, env_id="quad2d/Hover-v0", episodes: int | None = None, seed
         env_id, env_kwargs = env_identity(envs)
         episodes = envs.num_envs
     if env_id == "quad2d/Race-v0":
-        return evaluate_race(policy, 100 if episodes is None else episodes, seed, env_kwargs,
-                             env=envs if given else None)
+        if given:
+            return evaluate_race(policy, episodes, seed, env=envs)
+        return evaluate_race(policy, 1000 if episodes is None else episodes, seed, env_kwargs)
     if env_id != "quad2d/Hover-v0":
         raise ValueError(f"evaluate measures hover success or race laps: it takes quad2d/Hover-v0 or quad2d/Race-v0, "
                          f"got {env_id!r}")
