@@ -390,6 +390,11 @@ class QuadEnv(_Imperfect, gym.Env):
         The parsed imperfection options.
     episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state, measurement
         The episode's drawn imperfections and what the sensors made of the state (properties).
+    state, hover_action, control_period, episode_time, vehicle_params, applied_input
+        What a controller or a learner may read besides ``reset``/``step`` (properties; through
+        wrappers with :func:`env_attr` or ``env.get_wrapper_attr``).
+    nominal_params, flown_params, action_mode
+        The nominal vehicle, the vehicle flown and the action mode (properties).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
