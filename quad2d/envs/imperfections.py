@@ -1,7 +1,7 @@
 """The real world's imperfections in the environments: the options, their per-episode draws, and what is sensed.
 
 The environments (:class:`quad2d.envs.base.QuadEnv`, :class:`~quad2d.envs.base.QuadVectorEnv`) fly a perfect
-model with perfect state unless told otherwise.  These options add what chapters 10-11 built:
+model with perfect state unless told otherwise.  These options add what chapters 11-12 built:
 
 ``lag``
     Rotor time constant ``tau`` (s): 0 or a number in [0, :data:`LAG_MAX`], or a range ``(low, high)`` drawn
@@ -27,7 +27,7 @@ model with perfect state unless told otherwise.  These options add what chapters
     termination use the true state.
 ``observation``
     ``"state"`` (default: the observed state above) or ``"estimate"`` (needs sensor noise with a scale > 0):
-    the observed state is the estimate of chapter 11's :class:`quad2d.kalman.KalmanFilter`, one per
+    the observed state is the estimate of chapter 12's :class:`quad2d.kalman.KalmanFilter`, one per
     sub-environment (:class:`KalmanFilters`: its equations on stacks of matrices), reset per episode
     (initialised from the first measurement, velocities 0), run at the control period: predict with the
     input the policy commanded over the period (``[u1, u2]``, N: in the ``"rotors"`` mode the action's, in
@@ -289,7 +289,7 @@ def _nominal_effects(vehicle: "Vehicle") -> bool:
 
 
 class KalmanFilters:
-    """N copies of chapter 11's :class:`quad2d.kalman.KalmanFilter`, each with its own covariance, stepped at once.
+    """N copies of chapter 12's :class:`quad2d.kalman.KalmanFilter`, each with its own covariance, stepped at once.
 
     The model (``Phi``, ``Gamma``, ``H``, the step forces' ``Sigma_w``, the hover input) is that of one
     ``KalmanFilter(params, sensors, period, force_sigma)``; each sub-environment has its own estimate ``x``,
