@@ -49,13 +49,17 @@ START = np.array([-2.0, 1.0, -0.4, 0.0, 0.0, 0.0])
 TARGET = (0.0, 2.0)
 
 
-def step_times(horizon: int, repeats: int) -> tuple:
-    """Per-step times (s, the shortest over the repeats), OSQP iterations per step, and the last run's stats."""
-    params = quad2d.Params(F_max=quad2d.Params().weight)
-    t = np.linspace(0.0, 6.0, 301)
+def closed_loop_times(make, start, t: np.ndarray, params, repeats: int) -> tuple:
+    """Fly a fresh controller ``make()`` over the grid ``t`` (RK4), ``repeats`` times, timing each of its calls.
+
+    ``start`` is the initial state (6,), or a function of the controller that gives it. Returns the per-step
+    times (s, each step's shortest over the repeats), the solver iterations of each step (from the controller's
+    ``stats["iterations"]``), and the last run's controller and trajectory.
+    """
     best = np.full(len(t), np.inf)
     for _ in range(repeats):
-        ctrl = MPC(params, target=TARGET, horizon=horizon, dt=0.02, phi_max=0.6, z_min=0.5)
+        ctrl = make()
+        x0 = start(ctrl) if callable(start) else start
         times, iterations = [], []
 
         def policy(t, x):
@@ -67,34 +71,29 @@ def step_times(horizon: int, repeats: int) -> tuple:
             return u
 
         gc.collect()
-        quad2d.simulate(START, policy, t, params, method="rk4")
+        traj = quad2d.simulate(x0, policy, t, params, method="rk4")
         best = np.minimum(best, times)
-    return best, np.array(iterations), ctrl.stats
+    return best, np.array(iterations), ctrl, traj
+
+
+def step_times(horizon: int, repeats: int) -> tuple:
+    """Per-step times (s, the shortest over the repeats), OSQP iterations per step, and the last run's stats."""
+    params = quad2d.Params(F_max=quad2d.Params().weight)
+    best, iterations, ctrl, _ = closed_loop_times(
+        lambda: MPC(params, target=TARGET, horizon=horizon, dt=0.02, phi_max=0.6, z_min=0.5),
+        START, np.linspace(0.0, 6.0, 301), params, repeats)
+    return best, iterations, ctrl.stats
 
 
 def tracking_step_times(horizon: int, repeats: int) -> tuple:
     """:func:`step_times` for the nonlinear tracking MPC: per-step times (s), IPOPT iterations, stats."""
     params = quad2d.Params(F_max=0.7 * quad2d.Params().weight)
     path = figure_eight(amplitude=1.0, period=6.0)
-    t = np.linspace(0.0, 6.0, 301)
-    best = np.full(len(t), np.inf)
-    for _ in range(repeats):
-        ctrl = TrackingMPC(params, reference=path, horizon=horizon, dt=0.02)
-        x0 = ctrl.reference_state(0.0) + np.array([1.0, -0.5, 0.0, 0.0, 0.0, 0.0])
-        times, iterations = [], []
-
-        def policy(t, x):
-            before = ctrl.stats["iterations"]
-            t0 = time.perf_counter()
-            u = ctrl(t, x)
-            times.append(time.perf_counter() - t0)
-            iterations.append(ctrl.stats["iterations"] - before)
-            return u
-
-        gc.collect()
-        quad2d.simulate(x0, policy, t, params, method="rk4")
-        best = np.minimum(best, times)
-    return best, np.array(iterations), ctrl.stats
+    best, iterations, ctrl, _ = closed_loop_times(
+        lambda: TrackingMPC(params, reference=path, horizon=horizon, dt=0.02),
+        lambda ctrl: ctrl.reference_state(0.0) + np.array([1.0, -0.5, 0.0, 0.0, 0.0, 0.0]),
+        np.linspace(0.0, 6.0, 301), params, repeats)
+    return best, iterations, ctrl.stats
 
 
 def contouring_step_times(repeats: int, horizon: int = 20) -> tuple:
@@ -106,23 +105,22 @@ def contouring_step_times(repeats: int, horizon: int = 20) -> tuple:
     path = ContouringPath.through_gates(track)
     t = np.arange(0.0, 2.6, 0.02)
     x0 = np.array([track.start[0], track.start[1], 0.0, 0.0, 0.0, 0.0])
-    best = np.full(len(t), np.inf)
-    for _ in range(repeats):
-        ctrl = ContouringMPC(params, path, horizon=horizon)
-        times = []
-
-        def policy(t, x):
-            t0 = time.perf_counter()
-            u = ctrl(t, x)
-            times.append(time.perf_counter() - t0)
-            return u
-
-        gc.collect()
-        traj = quad2d.simulate(x0, policy, t, params, method="rk4")
-        best = np.minimum(best, times)
+    best, _, ctrl, traj = closed_loop_times(lambda: ContouringMPC(params, path, horizon=horizon), x0, t, params,
+                                            repeats)
     lap = float(follow(track, traj.t, traj.x, params.l).lap_time[0])
     in_lap = int(np.searchsorted(t, lap)) if np.isfinite(lap) else len(t)
     return best[:in_lap], lap, ctrl.stats
+
+
+def budget_rows(key: str, label: str, ms: np.ndarray, details: dict) -> list:
+    """The two rows of one controller against the 20 ms budget: the median step and the slowest warm-started one."""
+    median, warm_max = float(np.median(ms)), float(ms[1:].max())
+    return [Result(f"{key}_median_N{details['horizon']}", f"{label} (median), horizon {details['horizon']}", median,
+                   "ms", Target("value", "<=", BUDGET_MS), ratio=median / BUDGET_MS,
+                   ratio_of="value / 20 ms budget", details=details),
+            Result(f"{key}_max_N{details['horizon']}", f"{label} (slowest warm-started), horizon {details['horizon']}",
+                   warm_max, "ms", Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
+                   ratio_of="value / 20 ms budget", details=details)]
 
 
 def measure(repeats: int = 3, horizons=HORIZONS, nonlinear_horizons=NONLINEAR_HORIZONS,
@@ -137,13 +135,7 @@ def measure(repeats: int = 3, horizons=HORIZONS, nonlinear_horizons=NONLINEAR_HO
                    "iterations_median": float(np.median(iterations)), "iterations_max": int(iterations.max()),
                    "iterations_first": int(iterations[0]), "fallbacks": int(stats["fallbacks"]),
                    "qp_variables": 8 * N + 6}
-        median, warm_max = float(np.median(ms)), float(ms[1:].max())
-        rows.append(Result(f"mpc_step_median_N{N}", f"MPC step (median), horizon {N}", median, "ms",
-                           Target("value", "<=", BUDGET_MS), ratio=median / BUDGET_MS,
-                           ratio_of="value / 20 ms budget", details=details))
-        rows.append(Result(f"mpc_step_max_N{N}", f"MPC step (slowest warm-started), horizon {N}", warm_max, "ms",
-                           Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
-                           ratio_of="value / 20 ms budget", details=details))
+        rows += budget_rows("mpc_step", "MPC step", ms, details)
     for N in nonlinear_horizons:
         best, iterations, stats = tracking_step_times(N, repeats)
         ms = 1e3 * best
@@ -152,26 +144,14 @@ def measure(repeats: int = 3, horizons=HORIZONS, nonlinear_horizons=NONLINEAR_HO
                    "iterations_median": float(np.median(iterations)), "iterations_max": int(iterations.max()),
                    "iterations_first": int(iterations[0]), "fallbacks": int(stats["fallbacks"]),
                    "nlp_variables": 8 * N + 6, "solver": "IPOPT (CasADi)"}
-        median, warm_max = float(np.median(ms)), float(ms[1:].max())
-        rows.append(Result(f"nmpc_step_median_N{N}", f"Nonlinear MPC step (median), horizon {N}", median, "ms",
-                           Target("value", "<=", BUDGET_MS), ratio=median / BUDGET_MS,
-                           ratio_of="value / 20 ms budget", details=details))
-        rows.append(Result(f"nmpc_step_max_N{N}", f"Nonlinear MPC step (slowest warm-started), horizon {N}",
-                           warm_max, "ms", Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
-                           ratio_of="value / 20 ms budget", details=details))
+        rows += budget_rows("nmpc_step", "Nonlinear MPC step", ms, details)
     if contouring:
         best, lap, stats = contouring_step_times(repeats)
         ms = 1e3 * best
         details = {"horizon": 20, "dt_s": 0.02, "track": "loop", "lap_time_s": lap, "steps": len(ms),
                    "first_step_ms": float(ms[0]), "p95_ms": float(np.percentile(ms, 95)),
                    "fallbacks_whole_run": int(stats["fallbacks"]), "solver": "IPOPT (CasADi)"}
-        median, warm_max = float(np.median(ms)), float(ms[1:].max())
-        rows.append(Result("mpcc_step_median_N20", "Contouring MPC step (median), horizon 20", median, "ms",
-                           Target("value", "<=", BUDGET_MS), ratio=median / BUDGET_MS,
-                           ratio_of="value / 20 ms budget", details=details))
-        rows.append(Result("mpcc_step_max_N20", "Contouring MPC step (slowest warm-started), horizon 20", warm_max,
-                           "ms", Target("value", "<=", BUDGET_MS), ratio=warm_max / BUDGET_MS,
-                           ratio_of="value / 20 ms budget", details=details))
+        rows += budget_rows("mpcc_step", "Contouring MPC step", ms, details)
     return rows
 
 
