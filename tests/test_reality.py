@@ -368,3 +368,25 @@ def test_save_logs_refuses_what_is_not_a_list_of_logs(tmp_path):
         save_logs(tmp_path / "x.npz", [])
     with pytest.raises(ValueError, match="FlightLog"):
         save_logs(tmp_path / "x.npz", [np.zeros(3)])
+
+
+def test_the_excitation_is_nominal_lqr_on_the_figure_plus_a_multisine_written_out():
+    """Excitation against its formula written out here: the figure, the multisine of the seed's phases, the LQR."""
+    law = Excitation(P, seed=7, amplitude=(0.2, 0.02), band=(0.5, 3.0), n_sines=5,
+                     reference=(1.0, 0.8, 1.5, 0.4, 1.1))
+    omega = 2 * np.pi * np.geomspace(0.5, 3.0, 5)
+    phases = np.random.default_rng(7).uniform(0.0, 2 * np.pi, (2, 5))
+    weight = P.m * P.g
+    lqr = LQR(P)
+    for t in np.linspace(0.0, 9.0, 37):
+        x_ref = np.array([math.sin(0.8 * t), 1.5 + 0.4 * math.sin(1.1 * t), 0.0,
+                          0.8 * math.cos(0.8 * t), 0.44 * math.cos(1.1 * t), 0.0])
+        sines = np.array([0.2, 0.02]) * weight / 5 * np.sin(omega * t + phases).sum(axis=1)
+        signals = law.signals(t)
+        np.testing.assert_allclose(signals[0], x_ref, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(signals[1], sines, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(law.reference_state(t), signals[0])
+        np.testing.assert_array_equal(law.multisine(t), signals[1])
+        x = x_ref + np.array([0.1, -0.2, 0.3 + 2 * np.pi, 0.0, 0.1, -0.2])  # a full turn off: the same attitude
+        error = np.array([0.1, -0.2, 0.3, 0.0, 0.1, -0.2])
+        np.testing.assert_allclose(law(t, x), lqr.u_hover - lqr.K @ error + sines, rtol=0, atol=1e-9)

@@ -120,8 +120,8 @@ class Excitation:
         object.__setattr__(self, "_phases", phases)
         object.__setattr__(self, "_amp", amp * weight / int(self.n_sines))
 
-    def reference_state(self, t: float) -> np.ndarray:
-        """The reference state ``x_ref(t)`` the LQR tracks.
+    def signals(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The law's two signals of time: the reference state the LQR tracks and the multisine added to it.
 
         Parameters
         ----------
@@ -130,27 +130,23 @@ class Excitation:
 
         Returns
         -------
-        ndarray, shape (6,)
-            ``[y, z, 0, y_dot, z_dot, 0]`` of the reference figure.
-        """
-        Y, wy, z0, Z, wz = self.reference
-        return np.array([Y * math.sin(wy * t), z0 + Z * math.sin(wz * t), 0.0,
-                         Y * wy * math.cos(wy * t), Z * wz * math.cos(wz * t), 0.0])
-
-    def multisine(self, t: float) -> np.ndarray:
-        """The excitation added to the feedback at time ``t``.
-
-        Parameters
-        ----------
-        t : float
-            Time, s.
-
-        Returns
-        -------
-        ndarray, shape (2,)
+        x_ref : ndarray, shape (6,)
+            ``[y, z, 0, y_dot, z_dot, 0]`` of the reference figure at ``t`` (m, m/s).
+        excitation : ndarray, shape (2,)
             ``[A1 s1(t), A2 s2(t)]``, N.
         """
-        return self._amp * np.sin(self._freqs * t + self._phases).sum(axis=1)  # type: ignore[attr-defined]
+        Y, wy, z0, Z, wz = self.reference
+        x_ref = np.array([Y * math.sin(wy * t), z0 + Z * math.sin(wz * t), 0.0,
+                          Y * wy * math.cos(wy * t), Z * wz * math.cos(wz * t), 0.0])
+        return x_ref, self._amp * np.sin(self._freqs * t + self._phases).sum(axis=1)  # type: ignore[attr-defined]
+
+    def reference_state(self, t: float) -> np.ndarray:
+        """The reference state ``x_ref(t)`` (shape (6,)) the LQR tracks at time ``t`` (s): :meth:`signals`' first."""
+        return self.signals(t)[0]
+
+    def multisine(self, t: float) -> np.ndarray:
+        """The excitation ``[A1 s1(t), A2 s2(t)]`` (N, shape (2,)) added at time ``t`` (s): :meth:`signals`' second."""
+        return self.signals(t)[1]
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         """The command ``u = u_hover - K (x - x_ref(t)) + multisine(t)``.
@@ -167,9 +163,10 @@ class Excitation:
         ndarray, shape (2,)
             ``[u1, u2]``, N (the rotor limits are applied by the vehicle).
         """
-        error = np.asarray(x, dtype=float) - self.reference_state(t)
+        x_ref, excitation = self.signals(t)
+        error = np.asarray(x, dtype=float) - x_ref
         error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
-        return self.u_hover - self.K @ error + self.multisine(t)  # type: ignore[attr-defined]
+        return self.u_hover - self.K @ error + excitation  # type: ignore[attr-defined]
 
 
 def record_logs(vehicle: Vehicle, n_flights: int, duration: float = 10.0, seed: int = 0, *,
