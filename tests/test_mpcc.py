@@ -61,7 +61,7 @@ def test_it_passes_every_gate_in_order_without_a_crash(lap):
     assert bool(log.finished[0])
     lap_time = float(log.lap_time[0])
     assert np.isnan(log.crash_time[0]) or log.crash_time[0] > lap_time
-    # the fastest lap of the model (chapter 14's direct transcription) takes more than 1.6 s on this track
+    # the fastest lap of the model (chapter 15's direct transcription) takes more than 1.6 s on this track
     assert 1.6 < lap_time < 2.4
     # every solve converged until the lap was done (past the last gate the path's run-out ends the horizon)
     assert not [tk for tk in ctrl.fallback_times if tk <= lap_time]
