@@ -34,6 +34,8 @@ Examples
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import gymnasium as gym
 
 from .base import DOMAIN_RANDOMISATION, GUSTS, QuadEnv, QuadVectorEnv, env_attr
@@ -46,6 +48,9 @@ from . import hover as _hover, race as _race
 __all__ = ["HoverEnv", "HoverVectorEnv", "HoverTask", "RaceEnv", "RaceVectorEnv", "RaceTask", "QuadEnv", "QuadVectorEnv", "QuadBatch",
            "Task",
            "ACTION_MODES", "RATE_MAX", "DOMAIN_RANDOMISATION", "GUSTS", "ENV_IDS", "make", "make_vec", "env_attr"]
+
+if TYPE_CHECKING:  # mypy checks that the built-in tasks implement the task interface
+    _TASKS: tuple[Task, ...] = (HoverTask(), RaceTask())
 
 #: The registered environment ids.
 ENV_IDS = ("quad2d/Hover-v0", "quad2d/Race-v0")

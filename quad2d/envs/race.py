@@ -131,11 +131,14 @@ class RaceTask:
     """Start states, observation, reward and termination of Race (see the module docstring).
 
     The task remembers, per vehicle, the gate due next, the gates passed, the
-    state and the action at the last control step; :meth:`advance` updates
-    them once per step (the first look at a new state does, if nothing called
-    it), :meth:`restart` clears them for the vehicles whose episode starts
-    again, and :meth:`observe`, :meth:`reward`, :meth:`terminated` and
-    :meth:`info` only read them (:class:`quad2d.envs.task.Task`).
+    state and the action at the last control step.  Only :meth:`advance`
+    (once per step) and :meth:`restart` (for the vehicles whose episode
+    starts again) change that memory; :meth:`observe`, :meth:`observe_state`,
+    :meth:`reward`, :meth:`terminated`, :meth:`info` and :meth:`draw` only
+    read it, so calling them twice, or in any order, gives the same answers
+    (:class:`quad2d.envs.task.Task`).  A read of states the task has not
+    taken in (a batch stepped without :meth:`advance`) reads the memory
+    :meth:`advance` would store, computed and not kept.
 
     Parameters
     ----------
@@ -176,26 +179,37 @@ class RaceTask:
         r = np.array([rng.random(6) for rng in rngs]).reshape(len(rngs), 6)
         return self._start + START_NOISE * (2.0 * r - 1.0)
 
+    def _fresh(self, batch) -> dict:
+        """A memory of N vehicles all starting from their present states (a new dict; nothing stored)."""
+        n = batch.n
+        state = batch.state
+        return {"next": np.zeros(n, dtype=int), "passed": np.zeros(n, dtype=int),
+                "crashed": np.zeros(n, dtype=bool), "prev": state,
+                "progress": np.zeros(n), "distance": np.zeros(n), "new_passes": np.zeros(n, dtype=int),
+                "new_crash": np.zeros(n, dtype=bool), "action": np.zeros((n, 2)),
+                "rate": np.zeros(n), "tips": _tips(state, _sin_cos(batch, state), batch.nominal.l)}
+
     def restart(self, batch, index) -> None:
         """Forget the vehicles ``index``' past: their episode starts from their present state.
+
+        One of the two calls that change the task's memory (with
+        :meth:`advance`): the next gate becomes the first, the gates passed,
+        the crash flag and the remembered action go back to zero, and the
+        present state becomes the one the next step's progress is measured
+        from.
 
         Parameters
         ----------
         batch : QuadBatch
+            The N vehicles, whose states are the episodes' starts for ``index``.
         index : ndarray of int
+            The vehicles whose episode starts again, each in ``[0, N)``.
         """
-        n = batch.n
-        if self._memory is None or self._memory["next"].size != n:
-            self._memory = {"next": np.zeros(n, dtype=int), "passed": np.zeros(n, dtype=int),
-                            "crashed": np.zeros(n, dtype=bool), "prev": batch.state,
-                            "progress": np.zeros(n), "distance": np.zeros(n), "new_passes": np.zeros(n, dtype=int),
-                            "new_crash": np.zeros(n, dtype=bool), "action": np.zeros((n, 2)),
-                            "rate": np.zeros(n)}
+        if self._memory is None or self._memory["next"].size != batch.n:
+            self._memory = self._fresh(batch)
         m = self._memory
         state = batch.state
         tips = _tips(state, _sin_cos(batch, state), batch.nominal.l)
-        if "tips" not in m:
-            m["tips"] = tips
         m["tips"][0][index], m["tips"][1][index] = tips[0][index], tips[1][index]
         for key in ("next", "passed", "progress", "distance", "new_passes", "action", "rate"):
             m[key][index] = 0
@@ -204,32 +218,52 @@ class RaceTask:
         m["prev"][index] = state[index]
         self._seen = batch.x
 
-    def _sync(self, batch) -> dict:
-        """Apply the race rules to the step from the remembered states to the present ones, once."""
-        if self._memory is None:
-            self.restart(batch, np.arange(batch.n))
-        m = self._memory
-        if batch.x is self._seen:
-            return m
+    def _stepped(self, m: dict, batch) -> dict:
+        """The memory ``m`` after the race rules of the step from its states to the batch's (a new dict).
+
+        Reads ``m`` and the batch only: :meth:`advance` stores the result,
+        a read of a state not yet taken in uses it and forgets it.
+        """
         x = batch.state
         centre = self._gates["center"][m["next"]]
         before = np.hypot(*(m["prev"][:, :2] - centre).T)
         after = np.hypot(*(x[:, :2] - centre).T)
         tips = _tips(x, _sin_cos(batch, x), batch.nominal.l)
         nxt, passed, crashed = _race_rules(self.track, self._gates, m["prev"], x, m["tips"], tips, m["next"])
-        m["tips"] = tips
-        m["progress"] = before - after
-        m["new_passes"] = passed
-        m["new_crash"] = crashed & ~m["crashed"]
-        m["distance"] = np.hypot(*(x[:, :2] - self._gates["center"][nxt]).T)
-        m["next"], m["passed"], m["crashed"] = nxt, m["passed"] + passed, m["crashed"] | crashed
-        m["prev"] = x
-        self._seen = batch.x
-        return m
+        return dict(m, tips=tips, progress=before - after, new_passes=passed, new_crash=crashed & ~m["crashed"],
+                    distance=np.hypot(*(x[:, :2] - self._gates["center"][nxt]).T), next=nxt,
+                    passed=m["passed"] + passed, crashed=m["crashed"] | crashed, prev=x)
+
+    def _view(self, batch) -> dict:
+        """The memory for the batch's present states, without changing the task's (what every read reads).
+
+        The stored memory once :meth:`restart` or :meth:`advance` took in
+        these states; otherwise the memory :meth:`advance` would store (the
+        same numbers), computed and not kept.
+        """
+        if self._memory is None:
+            return self._fresh(batch)
+        if batch.x is self._seen:
+            return self._memory
+        return self._stepped(self._memory, batch)
 
     def observe(self, batch, dtype=np.float32) -> np.ndarray:
-        """Observations, shape (N, 13), float32 (reads only)."""
-        m = self._sync(batch)
+        """Observations of the batch's present states (reads only).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            The N vehicles.
+        dtype : numpy dtype
+            Of the result (default float32, the observation space's).
+
+        Returns
+        -------
+        ndarray, shape (N, 13)
+            The two next gates' posts in the body frame / 5 m, the velocity / 5 m/s,
+            ``sin(phi)``, ``cos(phi)``, ``phi_dot`` / 10 rad/s, each clipped to [-10, 10].
+        """
+        m = self._view(batch)
         x = m["prev"]  # the present states, (N, 6)
         s, c = batch.sin_cos() if hasattr(batch, "sin_cos") else (np.sin(x[:, 2]), np.cos(x[:, 2]))
         return self._observation(x, s, c, m, dtype)
@@ -253,7 +287,7 @@ class RaceTask:
         -------
         ndarray, shape (N, 13)
         """
-        m = self._sync(batch)
+        m = self._view(batch)
         x = np.array(x, dtype=float)
         return self._observation(x, np.sin(x[:, 2]), np.cos(x[:, 2]), m, dtype)
 
@@ -290,6 +324,9 @@ class RaceTask:
     def advance(self, batch, action) -> None:
         """Take in the step the batch has just made with ``action``: the race rules, and the action's change.
 
+        With :meth:`restart`, the only call that changes the task's memory; call it once per step,
+        before the reads.
+
         Parameters
         ----------
         batch : QuadBatch
@@ -297,20 +334,33 @@ class RaceTask:
         action : ndarray, shape (N, 2)
             The action of that step.
         """
-        m = self._sync(batch)
+        m = self._view(batch)
         action = np.asarray(action, dtype=float)
-        m["rate"] = np.sum((action - m["action"]) ** 2, axis=1)
-        m["action"] = action.copy()
-        self._rated = batch.x
+        self._memory = dict(m, rate=np.sum((action - m["action"]) ** 2, axis=1), action=action.copy())
+        self._seen = self._rated = batch.x
 
     def reward(self, batch, action) -> np.ndarray:
-        """Rewards, shape (N,): progress (or distance) + pass bonus - crash penalty - action-rate penalty.
+        """Rewards of the last step: progress (or distance) + pass bonus - crash penalty - action-rate penalty.
 
-        Reads the memory :meth:`advance` updated for this step (without a call
-        of :meth:`advance` for the present state, the action's change is taken
-        from the last remembered action, and nothing is remembered).
+        Reads the memory :meth:`advance` stored for this step (reads only).
+        Without a call of :meth:`advance` for the present states, the
+        action's change is taken from the last remembered action.
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            The N vehicles after the step.
+        action : ndarray, shape (N, 2)
+            The step's action (read only when :meth:`advance` did not take it in).
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            Progress toward the gate that was next (m; or ``-DISTANCE_WEIGHT`` times the distance
+            to the next gate) + ``PASS_BONUS`` per gate passed - ``CRASH_PENALTY`` on a new crash
+            - ``RATE_WEIGHT`` times the squared change of the action.
         """
-        m = self._sync(batch)
+        m = self._view(batch)
         if self._rated is batch.x:
             rate = m["rate"]
         else:
@@ -319,20 +369,43 @@ class RaceTask:
         return shaping + PASS_BONUS * m["new_passes"] - CRASH_PENALTY * m["new_crash"] - RATE_WEIGHT * rate
 
     def terminated(self, batch) -> np.ndarray:
-        """Crashes or completed races, shape (N,) bool."""
-        m = self._sync(batch)
+        """Crashes or completed races (reads only).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            The N vehicles.
+
+        Returns
+        -------
+        ndarray of bool, shape (N,)
+            A post touched, a part below ground or the centre out of the arena since
+            the episode's start, or ``laps`` laps of gates passed.
+        """
+        m = self._view(batch)
         return m["crashed"] | (m["passed"] >= self.laps * self.track.n_gates)
 
     def info(self, batch) -> dict:
-        """``gates_passed``, ``laps`` and ``crashed`` (1.0 or 0.0), each of shape (N,)."""
-        m = self._sync(batch)
+        """Per-vehicle diagnostics of the episodes so far (reads only).
+
+        Parameters
+        ----------
+        batch : QuadBatch
+            The N vehicles.
+
+        Returns
+        -------
+        dict
+            ``gates_passed``, ``laps`` (completed) and ``crashed`` (1.0 or 0.0), each (N,) float.
+        """
+        m = self._view(batch)
         return {"gates_passed": m["passed"].astype(float),
                 "laps": (m["passed"] // self.track.n_gates).astype(float),
                 "crashed": m["crashed"].astype(float)}
 
     def draw(self, batch, k):
-        """Marks for the frame: the next gate's centre, m."""
-        return {"target": tuple(self._gates["center"][self._sync(batch)["next"][k]])}
+        """Marks for the frame of vehicle ``k``: the next gate's centre (y, z), m (reads only)."""
+        return {"target": tuple(self._gates["center"][self._view(batch)["next"][k]])}
 
 
 class RaceEnv(QuadEnv):
