@@ -618,6 +618,8 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
         Each sub-environment's gust of its present episode (see :class:`QuadEnv`).
     final_states : ndarray, shape (N, 6)
         Last state of each sub-environment's latest finished episode.
+    np_random, np_random_seed : tuple
+        The sub-environments' generators and their seeds, N of each (as Gymnasium's ``SyncVectorEnv``).
     gap : Imperfections
         The parsed imperfection options.
     episode_lag, episode_delay, episode_delay_steps, noise_scale, observed_state, measurement
@@ -651,6 +653,8 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self.batch.control_period))
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._rngs: list | None = None
+        self._seeds: list[int] = []
+        self._needs_reset = True
         self.final_states = np.full((self.num_envs, 6), np.nan)
 
     @property
@@ -759,7 +763,45 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
             seeds = [_check_seed(s) for s in list(seed)]
             if len(seeds) != n:
                 raise ValueError(f"reset(seed=...) needs one seed per sub-environment ({n}), got {len(seeds)}")
-        self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        pairs = [seeding.np_random(s) for s in seeds]
+        self._rngs = [rng for rng, _ in pairs]
+        self._seeds = [int(s) for _, s in pairs]
+
+    @property  # type: ignore[override]
+    def np_random(self) -> tuple:
+        """The sub-environments' generators, a tuple of N :class:`numpy.random.Generator`.
+
+        What Gymnasium's ``SyncVectorEnv.np_random`` gives (a tuple, one per
+        sub-environment): sub-environment i draws its starts, vehicles, gusts
+        and imperfections from the i-th.  Seeded by ``reset(seed=...)``;
+        before the first seeded reset, from fresh entropy (drawn on first use,
+        as Gymnasium does), which a ``reset()`` without seed then keeps.
+        Setting it (a sequence of N generators) replaces them; their seeds are
+        then unknown (-1), as Gymnasium's ``Env.np_random`` setter says.
+        """
+        if self._rngs is None:
+            self._seed(None)
+        assert self._rngs is not None
+        return tuple(self._rngs)
+
+    @np_random.setter
+    def np_random(self, value) -> None:
+        rngs = list(value) if isinstance(value, (list, tuple)) else []
+        if len(rngs) != self.num_envs or not all(isinstance(r, np.random.Generator) for r in rngs):
+            raise ValueError(f"np_random must be a sequence of {self.num_envs} numpy.random.Generator "
+                             f"(one per sub-environment), got {value!r}")
+        self._rngs, self._seeds = rngs, [-1] * self.num_envs
+
+    @property
+    def np_random_seed(self) -> tuple:  # type: ignore[override]
+        """The seeds of the sub-environments' generators, a tuple of N ints (-1 where unknown).
+
+        Sub-environment i's seed is ``seed + i`` after ``reset(seed=seed)``
+        (as Gymnasium's ``SyncVectorEnv.np_random_seed`` reports).
+        """
+        if self._rngs is None:
+            self._seed(None)
+        return tuple(self._seeds)
 
     def _restart(self, index: np.ndarray) -> None:
         """New episodes for the sub-environments ``index``, each from its own generator."""
@@ -804,6 +846,7 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
         gust = _check_gusts(options["gust"], (n, 4)) if "gust" in options else None
         if seed is not None or self._rngs is None:
             self._seed(seed)
+        self._needs_reset = False
         self._restart(np.arange(n))
         if state is not None:
             self.batch.set_state(np.arange(n), state)
@@ -841,7 +884,7 @@ class QuadVectorEnv(_Imperfect, VectorEnv):
         ValueError
             On bad actions.
         """
-        if self._rngs is None:
+        if self._needs_reset or self._rngs is None:
             raise gym.error.ResetNeeded("call reset() before step(): the vector environment has no episodes yet")
         a = check_action(actions, (self.num_envs, 2))
         if self._gusty:
