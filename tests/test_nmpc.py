@@ -8,6 +8,7 @@ import pytest
 
 from quad2d import Params, simulate, thrusts_from_inputs
 from quad2d.control import MPC, TrackingMPC, figure_eight
+from quad2d.control.nmpc import MAX_SUBSTEPS, rk4_step_function
 
 P = Params(F_max=Params().weight)  # each rotor at most m g: thrust-to-weight 2
 TARGET = (0.3, 2.0)
@@ -146,3 +147,37 @@ def test_the_path_as_samples_gives_the_path_as_a_function():
     x0 = exact.reference_state(0.0) + np.array([0.2, -0.1, 0.0, 0.0, 0.0, 0.0])
     assert np.allclose(sampled.reference_state(0.3), exact.reference_state(0.3), atol=1e-5)
     assert np.abs(sampled.command(0.0, x0) - exact.command(0.0, x0)).max() < 1e-3 * P.weight
+
+
+@pytest.mark.parametrize("substeps", [1, 3])
+def test_the_casadi_step_is_simulates_rk4_step(substeps):
+    """The MPCs' model (rk4_step_function) against simulate(method="rk4"), a second implementation: random
+    vehicles (drag included), states and thrusts; ``substeps`` RK4 steps of dt / substeps are ``substeps`` of
+    simulate's steps on the grid that splits dt as many times."""
+    rng = np.random.default_rng(7)
+    dt = 0.03
+    for _ in range(20):
+        p = Params(m=rng.uniform(0.3, 2.0), l=rng.uniform(0.1, 0.5), I=rng.uniform(0.005, 0.05),
+                   drag=rng.uniform(0.0, 0.5))
+        step = rk4_step_function(p, dt, substeps)
+        x = rng.normal(size=6) * np.array([2.0, 2.0, np.pi, 3.0, 3.0, 5.0])
+        F = rng.uniform(0.0, 1.5 * p.weight, size=2)  # no rotor limit: F1 != F2 on either side of hover
+        expected = simulate(x, np.array([F[0] + F[1], F[0] - F[1]]), np.linspace(0.0, dt, substeps + 1), p,
+                            method="rk4").x[-1]
+        got = np.array(step(x, F)).ravel()
+        assert np.abs(got - expected).max() < 1e-12
+        assert np.abs(got - x).max() > 1e-3  # the vehicle moved: the comparison is not of two copies of x
+
+
+@pytest.mark.parametrize("args, match", [
+    ((Params.per_vehicle(m=[1.0, 2.0]), 0.02, 1), "one vehicle"),
+    (("params", 0.02, 1), "params"),
+    ((P, 0.0, 1), "dt"),
+    ((P, float("nan"), 1), "dt"),
+    ((P, 0.02, 0), "substeps"),
+    ((P, 0.02, 2.0), "substeps"),
+    ((P, 0.02, MAX_SUBSTEPS + 1), "substeps"),
+])
+def test_the_casadi_step_refuses_bad_input(args, match):
+    with pytest.raises(ValueError, match=match):
+        rk4_step_function(*args)

@@ -14,8 +14,9 @@ itself, to follow a reference path ``(y, z)(t)`` (the flat outputs of
   thrusts ``F[0..N-1]`` (held over each sample period ``dt``); the dynamics
   are equality constraints ``X[k+1] = Phi(X[k], F[k])``, with ``Phi``
   ``substeps`` classical RK4 steps of ``dt / substeps`` (the rule of
-  :func:`quad2d.integrators.rk4_step`, drag included), and ``X[0]`` is the
-  measured state;
+  :func:`quad2d.integrators.rk4_step`, drag included;
+  :func:`rk4_step_function`, which :class:`quad2d.race.ContouringMPC` shares),
+  and ``X[0]`` is the measured state;
 * the rotor limits ``0 <= F_i <= F_max`` are bounds on the unknowns;
 * the cost is linear MPC's, about the reference instead of hover:
 
@@ -53,7 +54,7 @@ import time
 
 import numpy as np
 
-from .._checks import whole_number
+from .._checks import check_params, positive_number, whole_number
 from ..params import Params
 from ._base import wrap_angle
 from .flatness import _check_derivatives, _flat_map
@@ -62,7 +63,8 @@ from .lqr import _weight, default_weights
 from .mpc import discretize
 from .sampled import SampledController
 
-__all__ = ["TrackingMPC", "SampledReference", "solve_counted", "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
+__all__ = ["TrackingMPC", "SampledReference", "rk4_step_function", "merged_ipopt_options", "solve_counted",
+           "MAX_HORIZON", "MAX_SUBSTEPS", "DEFAULT_IPOPT_OPTIONS"]
 
 #: Longest horizon accepted, samples (the NLP has 8 N + 6 unknowns).
 MAX_HORIZON = 200
@@ -82,6 +84,126 @@ DEFAULT_IPOPT_OPTIONS = {
 
 #: IPOPT's return statuses that count as a solution.
 _SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def rk4_step_function(params: Params, dt: float, substeps: int = 1):
+    """The planar model over one sample period, as a CasADi function of the state and the rotor thrusts.
+
+    ``substeps`` classical RK4 steps of ``dt / substeps`` (the rule of
+    :func:`quad2d.integrators.rk4_step`) of the field of :mod:`quad2d.dynamics`,
+    drag included, with the thrusts held over the period (zero-order hold):
+
+        y_ddot = -(u1 / m) sin(phi) - (drag / m) y_dot,
+        z_ddot = (u1 / m) cos(phi) - g - (drag / m) z_dot,
+        phi_ddot = (l / I) u2,
+
+    where ``u1 = F1 + F2`` and ``u2 = F1 - F2``.  This is the step that the
+    nonlinear MPCs (:class:`TrackingMPC`, :class:`quad2d.race.ContouringMPC`)
+    take as their equality constraints; it is built from CasADi's ``SX``
+    symbols, so calling it on symbols inlines the expressions (and their
+    derivatives) into a larger problem.  Rotor limits are not applied: they
+    are bounds of the problem, not part of the model.  CasADi is imported
+    when the function is built.
+
+    Parameters
+    ----------
+    params : Params
+        One vehicle's physical parameters (m, g, l, I, drag are used; F_max is not).
+    dt : float
+        Sample period, s (> 0).
+    substeps : int, optional
+        RK4 steps per sample period, 1 to :data:`MAX_SUBSTEPS`; default 1.
+
+    Returns
+    -------
+    casadi.Function
+        ``step(x, F) -> x_next``, named ``"step"``: ``x`` the state
+        ``[y, z, phi, y_dot, z_dot, phi_dot]`` (m, m, rad, m/s, m/s, rad/s;
+        phi positive counter-clockwise), shape (6, 1); ``F`` the rotor thrusts
+        ``[F1, F2]`` (N), shape (2, 1); ``x_next`` the state ``dt`` later,
+        shape (6, 1).  Numeric arguments give a ``casadi.DM``, symbolic ones
+        (``SX`` or ``MX``) an expression.
+
+    Raises
+    ------
+    ValueError
+        If ``params`` is not one vehicle's :class:`~quad2d.Params`, ``dt`` is
+        not a finite number > 0, or ``substeps`` is not a whole number in
+        ``[1, MAX_SUBSTEPS]``.
+
+    See Also
+    --------
+    quad2d.integrators.rk4_step : The same rule on NumPy floats and arrays.
+    quad2d.simulate : With ``method="rk4"``, one step per sample of its time grid.
+
+    Examples
+    --------
+    Hovering thrusts keep a level vehicle at rest:
+
+    >>> import numpy as np
+    >>> from quad2d import Params
+    >>> p = Params()
+    >>> step = rk4_step_function(p, 0.02, substeps=2)
+    >>> x = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+    >>> bool(np.allclose(np.array(step(x, [p.weight / 2, p.weight / 2])).ravel(), x, atol=1e-12))
+    True
+    """
+    check_params(params)
+    dt = positive_number(dt, "dt", "s")
+    S = whole_number(substeps, "substeps", low=1, high=MAX_SUBSTEPS, what=" (RK4 steps per sample)")
+    import casadi as ca
+
+    p = params
+    h = dt / S
+    x, F = ca.SX.sym("x", 6), ca.SX.sym("F", 2)
+
+    def field(s, u1, u2):
+        a, k = u1 / p.m, p.drag / p.m
+        return ca.vertcat(s[3], s[4], s[5], -a * ca.sin(s[2]) - k * s[3], a * ca.cos(s[2]) - p.g - k * s[4],
+                          (p.l / p.I) * u2)
+
+    u1, u2 = F[0] + F[1], F[0] - F[1]
+    s = x
+    for _ in range(S):  # classical RK4, as quad2d.integrators.rk4_step
+        a = field(s, u1, u2)
+        b = field(s + 0.5 * h * a, u1, u2)
+        c = field(s + 0.5 * h * b, u1, u2)
+        e = field(s + h * c, u1, u2)
+        s = s + (h / 6.0) * (a + 2.0 * (b + c) + e)
+    return ca.Function("step", [x, F], [s])
+
+
+def merged_ipopt_options(defaults: dict, overrides: dict | None = None) -> dict:
+    """A controller's IPOPT options: a copy of its defaults, updated with the caller's overrides.
+
+    Parameters
+    ----------
+    defaults : dict
+        The controller's default options (e.g. :data:`DEFAULT_IPOPT_OPTIONS`); not modified.
+    overrides : dict or None, optional
+        IPOPT options (name -> value, see IPOPT's documentation) that replace or add to the defaults.
+
+    Returns
+    -------
+    dict
+        A new dict: ``defaults`` with ``overrides`` applied.
+
+    Raises
+    ------
+    ValueError
+        If ``overrides`` is neither None nor a dict.
+
+    Examples
+    --------
+    >>> merged_ipopt_options({"tol": 1e-8, "max_iter": 200}, {"max_iter": 5})
+    {'tol': 1e-08, 'max_iter': 5}
+    """
+    options = dict(defaults)
+    if overrides is not None:
+        if not isinstance(overrides, dict):
+            raise ValueError(f"ipopt_options must be a dict of IPOPT options, got {type(overrides).__name__}")
+        options.update(overrides)
+    return options
 
 
 def solve_counted(solver, args: dict, stats: dict) -> tuple:
@@ -269,12 +391,7 @@ class TrackingMPC(SampledController):
         Q0, R0 = default_weights(params)
         self.Q = Q0 if Q is None else _weight(Q, 6, "Q", definite=False)
         self.R = R0 if R is None else _weight(R, 2, "R", definite=True)
-        options = dict(DEFAULT_IPOPT_OPTIONS)
-        if ipopt_options is not None:
-            if not isinstance(ipopt_options, dict):
-                raise ValueError(f"ipopt_options must be a dict of IPOPT options, got {type(ipopt_options).__name__}")
-            options.update(ipopt_options)
-        self.ipopt_options = options
+        self.ipopt_options = merged_ipopt_options(DEFAULT_IPOPT_OPTIONS, ipopt_options)
         A, B = linearize(params)
         A_d, B_d = discretize(A, B, self.dt)
         try:
@@ -329,24 +446,8 @@ class TrackingMPC(SampledController):
         """The NLP as a CasADi function of (x0, x_ref, u_ref), and IPOPT on it."""
         import casadi as ca
 
-        p, N, S = self.params, self.horizon, self.substeps
-        h = self.dt / S
-        x, F = ca.SX.sym("x", 6), ca.SX.sym("F", 2)
-
-        def field(s, u1, u2):
-            a, k = u1 / p.m, p.drag / p.m
-            return ca.vertcat(s[3], s[4], s[5], -a * ca.sin(s[2]) - k * s[3], a * ca.cos(s[2]) - p.g - k * s[4],
-                              (p.l / p.I) * u2)
-
-        u1, u2 = F[0] + F[1], F[0] - F[1]
-        s = x
-        for _ in range(S):  # classical RK4, as quad2d.integrators.rk4_step
-            a = field(s, u1, u2)
-            b = field(s + 0.5 * h * a, u1, u2)
-            c = field(s + 0.5 * h * b, u1, u2)
-            e = field(s + h * c, u1, u2)
-            s = s + (h / 6.0) * (a + 2.0 * (b + c) + e)
-        step = ca.Function("step", [x, F], [s])
+        p, N = self.params, self.horizon
+        step = rk4_step_function(p, self.dt, self.substeps)
 
         X = ca.SX.sym("X", 6, N + 1)
         U = ca.SX.sym("F", 2, N)

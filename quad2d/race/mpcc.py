@@ -26,9 +26,9 @@ plan minimises
     J = sum_{k=1}^{N} (q_c e_c[k]^2 + q_l e_l[k]^2) - rho sum_{k=0}^{N-1} v[k] dt
         + r sum_{k=0}^{N-1} |(F[k] - F[k-1]) / F_max|^2 + q_w sum_{k=1}^{N} phi_dot[k]^2 dt,
 
-subject to the model (multiple shooting, ``substeps`` RK4 steps per sample, as
-:class:`~quad2d.control.TrackingMPC`), the rotor limits ``0 <= F_i <= F_max``,
-optionally ``|e_c[k]| <= corridor`` (a tube about the path) and
+subject to the model (multiple shooting, ``substeps`` RK4 steps per sample,
+:func:`quad2d.control.nmpc.rk4_step_function`, as :class:`~quad2d.control.TrackingMPC`),
+the rotor limits ``0 <= F_i <= F_max``, optionally ``|e_c[k]| <= corridor`` (a tube about the path) and
 ``theta[k] <= length``.  The progress weight ``rho`` trades speed against
 accuracy: the larger, the faster and the wider.  At every sample ``theta[0]``
 is the measured vehicle's projection on the path (searched near the last one,
@@ -53,7 +53,7 @@ import numpy as np
 from .._checks import as_float_array, check_finite, real_number, whole_number
 from .._checks import positive_number as positive
 from ..control import SampledController
-from ..control.nmpc import solve_counted
+from ..control.nmpc import MAX_SUBSTEPS, merged_ipopt_options, rk4_step_function, solve_counted
 from ..params import Params
 from .tracks import Track
 
@@ -317,7 +317,7 @@ class ContouringMPC(SampledController):
         if not isinstance(path, ContouringPath):
             raise ValueError(f"path must be a quad2d.race.ContouringPath, got {type(path).__name__}")
         self.path = path
-        self.substeps = whole_number(substeps, "substeps", low=1, high=20, what=" (RK4 steps per sample)")
+        self.substeps = whole_number(substeps, "substeps", low=1, high=MAX_SUBSTEPS, what=" (RK4 steps per sample)")
         self.progress = positive(progress, "progress", "per m")
         self.contour = positive(contour, "contour", "1/m^2")
         self.lag = positive(lag, "lag", "1/m^2")
@@ -325,38 +325,17 @@ class ContouringMPC(SampledController):
         self.rate = real_number(rate, "rate", "s/rad^2", low=0.0)
         self.corridor = None if corridor is None else positive(corridor, "corridor", "m")
         self.v_max = positive(v_max, "v_max", "m/s")
-        options = dict(DEFAULT_IPOPT_OPTIONS)
-        if ipopt_options is not None:
-            if not isinstance(ipopt_options, dict):
-                raise ValueError(f"ipopt_options must be a dict of IPOPT options, got {type(ipopt_options).__name__}")
-            options.update(ipopt_options)
-        self.ipopt_options = options
+        self.ipopt_options = merged_ipopt_options(DEFAULT_IPOPT_OPTIONS, ipopt_options)
         self._build()
 
     def _build(self) -> None:
         import casadi as ca
 
-        p, N, S, path = self.params, self.horizon, self.substeps, self.path
+        p, N, path = self.params, self.horizon, self.path
         assert p.F_max is not None
-        h = self.dt / S
         py = ca.interpolant("path_y", "bspline", [path.s], path.p[:, 0])
         pz = ca.interpolant("path_z", "bspline", [path.s], path.p[:, 1])
-
-        def field(s, u1, u2):
-            a, k = u1 / p.m, p.drag / p.m
-            return ca.vertcat(s[3], s[4], s[5], -a * ca.sin(s[2]) - k * s[3], a * ca.cos(s[2]) - p.g - k * s[4],
-                              (p.l / p.I) * u2)
-
-        x, F = ca.SX.sym("x", 6), ca.SX.sym("F", 2)
-        u1, u2 = F[0] + F[1], F[0] - F[1]
-        s = x
-        for _ in range(S):
-            a = field(s, u1, u2)
-            b = field(s + 0.5 * h * a, u1, u2)
-            c = field(s + 0.5 * h * b, u1, u2)
-            e = field(s + h * c, u1, u2)
-            s = s + (h / 6.0) * (a + 2.0 * (b + c) + e)
-        step = ca.Function("step", [x, F], [s])
+        step = rk4_step_function(p, self.dt, self.substeps)
         th = ca.SX.sym("theta")
         ref = ca.vertcat(py(th), pz(th))
         tangent = ca.jacobian(ref, th)
