@@ -90,3 +90,16 @@ ps6_reality:
     find: "D[0, 0] = 0.0  # the constant is not penalised"
     replace: "D[0, 0] = 1.0  # the constant is penalised like the others"
     message: "neither standardised nor penalised"
+capstone_real_vehicle:
+  - question: q1
+    find: "thrust_scale = fit.estimates[\"F_max\"] / NOMINAL.F_max"
+    replace: "thrust_scale = fit.estimates[\"F_max\"]"
+    message: "the identified F_max / the nominal F_max"
+  - question: course
+    find: "tau = model.params.lag + model.delay"
+    replace: "tau = 0.005  # the rotors taken as nearly instant"
+    message: "the vehicle touched the ground"
+  - question: q3
+    find: "(1.0 - 1.0 / kappa)"
+    replace: "(1.0 / kappa - 1.0)"
+    message: "kappa (m g - k_z e_z) = m g"

@@ -61,7 +61,7 @@ def _questions(name) -> list[str]:
 
 
 def test_every_problem_set_has_a_wrong_submission():
-    assert len(NAMES) >= 7, NAMES  # six problem sets and a capstone
+    assert len(NAMES) >= 8, NAMES  # six problem sets and two capstones
     assert sorted(MISTAKES) == NAMES
 
 
