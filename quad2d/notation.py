@@ -157,6 +157,16 @@ _AFTER_PARAMS = [
     ("L(s)", "L", "loop gain: what a signal is multiplied by once round a feedback loop", "-"),
 ]
 
+# Model predictive control (chapter 10): the plan over a horizon, on the discrete hover model.
+_MPC = [
+    ("N_p", "MPC.horizon", "prediction horizon of MPC: the samples planned ahead (never $N$, the vehicles of a batch)",
+     "samples"),
+    ("Q_d", "Q * dt", r"state weight of the discrete cost, $Q\,\Delta t$", "by entry"),
+    ("R_d", "R * dt", r"input weight of the discrete cost, $R\,\Delta t$", "by entry"),
+    ("P_d", "MPC.P_d", "solution of the discrete Riccati equation: MPC's terminal weight", "by entry"),
+    ("K_d", "MPC.K_d", r"discrete LQR gain, $\delta\mathbf{u}_k = -K_d\,\delta\mathbf{x}_k$", "by entry"),
+]
+
 # Estimation (chapter 12): sensors and the Kalman filter.
 _ESTIMATION = [
     (
@@ -240,8 +250,9 @@ def notation_rows(params: Params = Params()) -> list[Entry]:
     list of Entry
         Coordinates and state first, then inputs and thrusts, the parameters
         (one per :class:`Params` field, code name ``params.<field>``), the
-        remaining symbols of the model and its control, then those of
-        estimation (chapter 12) and of learning (chapters 13 to 15).
+        remaining symbols of the model and its control, then those of model
+        predictive control (chapter 10), of estimation (chapter 12) and of
+        learning (chapters 13 to 15).
     """
     rows = [Entry(*row) for row in _BEFORE_PARAMS]
     realistic = Params.realistic()
@@ -256,7 +267,7 @@ def notation_rows(params: Params = Params()) -> list[Entry]:
                 realistic=getattr(realistic, f.name),
             )
         )
-    rows += [Entry(*row) for row in _AFTER_PARAMS + _ESTIMATION + _LEARNING]
+    rows += [Entry(*row) for row in _AFTER_PARAMS + _MPC + _ESTIMATION + _LEARNING]
     return rows
 
 
