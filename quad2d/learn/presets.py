@@ -43,13 +43,21 @@ def env_kwargs(env_id: str, algo: str = "ppo") -> dict:
     env_id : str
         Environment id.
     algo : str
-        Learner name.
+        Learner name (one of :data:`quad2d.learn.learners.ALGOS`).
 
     Returns
     -------
     dict
         Empty where nothing is tuned: the env's own defaults.
+
+    Raises
+    ------
+    ValueError
+        On a name that is not a registered learner (the message lists them).
     """
+    from .learners import get
+
+    get(algo)
     return copy.deepcopy(_ENV_KWARGS.get((env_id, algo), {}))
 
 
@@ -61,7 +69,8 @@ def config(env_id: str, algo: str, iterations: int | None = None):
     env_id : str
         Environment id.
     algo : str
-        Learner name: ``"es"``, ``"ppo"``, ``"bptt"`` or ``"reinforce"``.
+        Learner name, one of :data:`quad2d.learn.learners.ALGOS` (the registry
+        :data:`~quad2d.learn.learners.LEARNERS` gives its config class).
     iterations : int, optional
         Overrides the number of training iterations.
 
@@ -69,6 +78,11 @@ def config(env_id: str, algo: str, iterations: int | None = None):
     -------
     dataclass
         The learner's config (an ``ESConfig``, ``PPOConfig``, ...).
+
+    Raises
+    ------
+    ValueError
+        On a name that is not a registered learner (the message lists them).
     """
     from .learners import get
 
