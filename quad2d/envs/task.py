@@ -36,6 +36,14 @@ __all__ = ["Task"]
 class Task(Protocol):
     """Start states, observation, reward and termination of an environment, for N vehicles at once.
 
+    A task may remember things between steps (Race: the gate due next, the
+    gates passed, the last action), its *memory*.  Only :meth:`restart` and
+    :meth:`advance` change it; :meth:`observe`, :meth:`reward`,
+    :meth:`terminated` and :meth:`info` only read it and the batch, so that
+    calling them twice, or in another order, gives the same answers.  The
+    states are ``[y, z, phi, y_dot, z_dot, phi_dot]`` (m, m, rad, m/s, m/s,
+    rad/s; ``z`` up, ``phi`` counter-clockwise) of the batch's N vehicles.
+
     Attributes
     ----------
     observation_space : gymnasium.spaces.Box
@@ -53,10 +61,12 @@ class Task(Protocol):
         Parameters
         ----------
         rngs : list of numpy.random.Generator
+            One per episode to start (k of them).
 
         Returns
         -------
         ndarray, shape (k, 6)
+            States, m, m, rad, m/s, m/s, rad/s.
         """
         ...
 
@@ -66,7 +76,9 @@ class Task(Protocol):
         Parameters
         ----------
         batch : QuadBatch
+            The N vehicles, the states of ``index`` already set to their starts.
         index : ndarray of int
+            The vehicles whose episode starts again, each in ``[0, N)``.
         """
         ...
 
@@ -76,21 +88,26 @@ class Task(Protocol):
         Parameters
         ----------
         batch : QuadBatch
+            The N vehicles, advanced by one control period.
         action : ndarray, shape (N, 2)
+            The step's actions, each in [-1, 1].
         """
         ...
 
     def observe(self, batch, dtype=np.float32) -> np.ndarray:
-        """Observations, shape (N, obs_dim) (reads only).
+        """Observations of the present states (reads only).
 
         Parameters
         ----------
         batch : QuadBatch
+            The N vehicles.
         dtype : numpy dtype
+            Of the result (float32: the observation space's).
 
         Returns
         -------
-        ndarray
+        ndarray, shape (N, obs_dim)
+            Scaled, dimensionless numbers inside :attr:`observation_space`.
         """
         ...
 
@@ -100,11 +117,14 @@ class Task(Protocol):
         Parameters
         ----------
         batch : QuadBatch
+            The N vehicles after the step.
         action : ndarray, shape (N, 2)
+            The step's actions.
 
         Returns
         -------
-        ndarray
+        ndarray, shape (N,)
+            One reward per vehicle (dimensionless, per action).
         """
         ...
 
@@ -114,10 +134,11 @@ class Task(Protocol):
         Parameters
         ----------
         batch : QuadBatch
+            The N vehicles.
 
         Returns
         -------
-        ndarray of bool
+        ndarray of bool, shape (N,)
         """
         ...
 
@@ -127,9 +148,11 @@ class Task(Protocol):
         Parameters
         ----------
         batch : QuadBatch
+            The N vehicles.
 
         Returns
         -------
         dict
+            Names to arrays of shape (N,).
         """
         ...
