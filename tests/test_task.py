@@ -181,3 +181,15 @@ def test_race_rewards_of_a_stepped_env_do_not_move_when_read_again():
         assert again == reward
         assert np.array_equal(env.task.observe(env.batch)[0], obs)
         assert bool(env.task.terminated(env.batch)[0]) == terminated
+
+
+def test_a_race_task_moved_to_a_batch_of_another_size_reads_fresh_episodes_there():
+    task = RaceTask()
+    small, large = QuadBatch(2, quad2d.Params.realistic()), QuadBatch(4, quad2d.Params.realistic())
+    for batch in (small, large):
+        batch.set_state(np.arange(batch.n), task.sample_starts([np.random.default_rng(i) for i in range(batch.n)]))
+    task.restart(small, np.arange(2))
+    first = _reads(task, large, np.zeros((4, 2)))
+    assert first[0].shape == (4, 13) and not first[2].any()
+    task.restart(large, np.arange(4))
+    assert _equal_reads(first, _reads(task, large, np.zeros((4, 2))))

@@ -239,9 +239,10 @@ class RaceTask:
 
         The stored memory once :meth:`restart` or :meth:`advance` took in
         these states; otherwise the memory :meth:`advance` would store (the
-        same numbers), computed and not kept.
+        same numbers), computed and not kept (that of fresh episodes for a
+        task that has not yet met a batch of this size).
         """
-        if self._memory is None:
+        if self._memory is None or self._memory["next"].size != batch.n:
             return self._fresh(batch)
         if batch.x is self._seen:
             return self._memory
