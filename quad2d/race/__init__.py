@@ -4,6 +4,8 @@ Modules, one job each:
 
 * :mod:`~quad2d.race.tracks` - a track as data (:class:`Gate`, :class:`Track`,
   :func:`make_track`, :func:`load_track`, the built-in tracks);
+* :mod:`~quad2d.race.course` - the capstones' course of four vertical-plane gates and
+  the times a flight passes them (:func:`gate_course`, :func:`plane_gate_times`);
 * :mod:`~quad2d.race.gates` - gate geometry over a batch of vehicles: passing a
   gate, touching a post, crashing (:func:`race_step`, :func:`follow`);
 * :mod:`~quad2d.race.path` - a flat-output path through the gates, continuous
@@ -28,6 +30,7 @@ Examples
 [(0.0, 1.2), (3.0, 3.0), (0.0, 4.8), (-3.0, 3.0)]
 """
 
+from .course import GateCourse, gate_course, plane_gate_times
 from .gates import RaceLog, crossings, follow, post_contacts, race_step, rotor_tips
 from .mpcc import ContouringMPC, ContouringPath
 from .optimal import OptimalLap, flat_thrusts, time_optimal
@@ -44,6 +47,9 @@ __all__ = [
     "builtin_track",
     "BUILTIN",
     "DEFAULT_POST_RADIUS",
+    "GateCourse",
+    "gate_course",
+    "plane_gate_times",
     "rotor_tips",
     "crossings",
     "post_contacts",
