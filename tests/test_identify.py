@@ -235,3 +235,40 @@ def test_fit_residual_and_validation_refuse_bad_arguments(real_setup):
         validate_residual(lambda X, u: X[:3], train, fit.vehicle)
     with pytest.raises(ValueError, match="scale"):
         ResidualModel(np.zeros(10), np.zeros(10), np.zeros((3, 10)), 0.0)
+
+
+# -- the lag and the delay over many airframes -----------------------------------------------------------------------
+
+def _capstone_fit(seed, **kwargs):
+    """The capstone's recording: two 4 s flights of record_logs (seed 1, dt 0.01), fitted with the mass."""
+    truth = real_vehicle(seed=seed)
+    logs = record_logs(truth, n_flights=2, duration=4.0, seed=1, dt=0.01)
+    return truth, identify(logs, mass=truth.params.m, **kwargs)
+
+
+def test_the_delay_is_chosen_on_refined_lags_so_the_lag_grid_does_not_decide_it():
+    # airframe 2: the 5 ms grid's point nearest the lag valley's floor is nearer for one step too
+    # much delay (and a shorter lag) than for the true delay; choosing the delay on the grid costs
+    # gave a lag 71 standard errors off.  A grid twice as fine must give the same fit.
+    truth, fit = _capstone_fit(2)
+    _, fine = _capstone_fit(2, lag_grid=np.arange(0.0, 0.1 + 1e-12, 0.0025))
+    assert fit.estimates["delay"] == fine.estimates["delay"] == pytest.approx(0.03)
+    assert abs(fit.estimates["lag"] - fine.estimates["lag"]) < 0.1 * fit.standard_errors["lag"]
+    est, sd, true, z = fit.compare(truth, dt=0.01, duration=4.0)["lag"]
+    assert abs(z) < 4, (est, sd, true)
+
+
+def test_lag_within_its_uncertainty_over_airframes_with_a_chi_square_spread():
+    zs = []
+    for seed in range(10):
+        truth, fit = _capstone_fit(seed)
+        rows = fit.compare(truth, dt=0.01, duration=4.0)
+        est, sd, true, z = rows["lag"]
+        assert abs(z) < 4, (seed, est, sd, true)
+        # a whole step of delay trades against the lag: where the neighbouring delay fits nearly as
+        # well (small margin) it may be chosen, and the lag's standard error then carries the trade-off
+        step_off = round(abs(rows["delay"][0] - rows["delay"][2]) / 0.01)
+        assert step_off == 0 or (step_off == 1 and fit.delay_margin < 2), (seed, rows["delay"], fit.delay_margin)
+        zs.append(z)
+    # sum of z^2 over 10 seeds against chi-square(10): inside its 0.1 % - 99.9 % band
+    assert 1.48 < float(np.sum(np.square(zs))) < 29.6, zs

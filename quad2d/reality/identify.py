@@ -35,8 +35,12 @@ phi rows are two problems with their own noise variance); ``tau`` and ``d``
 enter nonlinearly, so they are found by *variable projection*: a grid over
 ``tau`` for every whole-step delay ``0 .. max_delay_steps``, the profile cost
 ``n_yz log RSS_yz + n_phi log RSS_phi`` (minus twice the Gaussian
-log-likelihood, variances profiled out), then a golden-section search in
-``tau`` around the best grid point.
+log-likelihood, variances profiled out), then, for every delay, a
+golden-section search in ``tau`` around that delay's best grid point.  The
+delay is the one whose *refined* cost is lowest: choosing it on the grid costs
+would let the grid's spacing decide, since one step more delay with a shorter
+lag fits almost as well, and the grid point nearest the valley's floor can
+lie nearer for the wrong delay.
 
 Uncertainties
 -------------
@@ -46,7 +50,14 @@ Uncertainties
   central difference), propagated to ``F_max, drag, I`` by the delta method.
   They assume white noise on the accelerations.  The delay is a whole number of
   steps: it has no standard error (``delay_margin`` says how much worse the
-  neighbouring delays fit).
+  neighbouring delays fit), but it trades against the lag, so the standard
+  errors carry that trade-off: each other delay ``d``, with its own refined lag
+  and estimates, is weighted by its likelihood relative to the chosen one's,
+  ``w_d = exp(-(cost_d - cost_best) / 2)``, and the variances are
+  ``(var_best + sum_d w_d (var_d + (value_d - value_best)^2)) / (1 + sum_d w_d)``.
+  Where a neighbouring delay fits about as well (a small margin) the lag's
+  standard error thus spans both lags; ``covariance`` stays the one at the
+  chosen delay.
 * ``bootstrap_sd``: the spread of the estimates over ``n_bootstrap`` refits on
   flights drawn with replacement (honest when the noise is coloured, as after
   smoothing).
@@ -309,7 +320,8 @@ class Identification:
         ``delay`` (s, a whole number of steps).
     standard_errors : dict
         Standard errors of ``F_max, drag, I, lag, com_offset`` from
-        ``(J^T J)^-1`` (same units); the delay has none.
+        ``(J^T J)^-1``, widened by the lag-delay trade-off (module docstring;
+        same units); the delay has none.
     bootstrap_sd : dict or None
         Standard deviations of the same estimates over a bootstrap on
         flights, or None if none was run.
@@ -318,12 +330,14 @@ class Identification:
         l F_max / (I F_max_nominal), -e F_max / (I F_max_nominal)]`` (1/kg,
         1/s, 1/(kg m), 1/(kg m)).
     covariance : ndarray, shape (5, 5)
-        Covariance of ``(theta_1, theta_2, theta_3, theta_4, lag)``.
+        Covariance of ``(theta_1, theta_2, theta_3, theta_4, lag)`` at the
+        chosen delay (without the trade-off with the neighbouring delays).
     sigma : ndarray, shape (2,)
         Residual standard deviations of the (y, z) and phi rows (m/s^2, rad/s^2).
     delay_margin : float
-        How much larger the profile cost (minus twice the log-likelihood) is
-        at the best neighbouring whole-step delay (inf if it has none).
+        How much larger the profile cost (minus twice the log-likelihood),
+        with the lag refined at each delay, is at the best neighbouring
+        whole-step delay (inf if it has none).
     vehicle : Vehicle
         The identified vehicle: ``mass``, ``l``, ``g`` as given, ``F_max``,
         ``drag``, ``I``, ``lag`` and ``delay`` as estimated, every other effect off.
@@ -397,7 +411,7 @@ def _check_logs(logs) -> list:
 
 
 def _fit(data: _Data, lag_grid: np.ndarray, max_delay: int) -> tuple:
-    """Variable projection over (lag, delay): the best (cost, lag, delay, margin)."""
+    """Variable projection over (lag, delay): the best lag, delay, margin and (lag, cost) at every delay."""
     dt = data.dt
     lagged = [flown_inputs(u, dt, lag_grid, 0) for u in data.u]  # (L, K, 2) per flight
 
@@ -408,13 +422,26 @@ def _fit(data: _Data, lag_grid: np.ndarray, max_delay: int) -> tuple:
     for d in range(max_delay + 1):
         for i in range(lag_grid.size):
             costs[d, i] = _cost(data, [shifted(lagged[f][i], d) for f in range(len(data.u))])[0]
-    d_best, i_best = np.unravel_index(int(np.argmin(costs)), costs.shape)
-    best_by_delay = costs.min(axis=1)
+    # The delay is chosen on the costs with the lag refined for every delay, not on the grid: with a
+    # grid coarser than the lag's cost valley, the grid point nearest the valley's floor can lie
+    # nearer for a wrong delay (whose best lag trades a step of delay against a shorter lag) and win.
+    refined = [_refine_lag(data, lag_grid, costs[d], d, 12) for d in range(max_delay + 1)]
+    best_by_delay = np.array([c for _, c in refined])
+    d_best = int(np.argmin(best_by_delay))
     neighbours = [best_by_delay[j] for j in (d_best - 1, d_best + 1) if 0 <= j <= max_delay]
     margin = float(min(neighbours) - best_by_delay[d_best]) if neighbours else float("inf")
+    lag, _ = _refine_lag(data, lag_grid, costs[d_best], d_best, 30)
+    return lag, d_best, margin, refined
+
+
+def _refine_lag(data: _Data, lag_grid: np.ndarray, grid_costs: np.ndarray, delay: int,
+                iterations: int) -> tuple:
+    """Golden-section search of the lag around the best grid point at one delay: (lag, its cost)."""
+    dt = data.dt
+    i_best = int(np.argmin(grid_costs))
 
     def cost_at(lag):
-        return _cost(data, [flown_inputs(u, dt, lag, int(d_best)) for u in data.u])[0]
+        return _cost(data, [flown_inputs(u, dt, lag, delay) for u in data.u])[0]
 
     lo = lag_grid[max(i_best - 1, 0)]
     hi = lag_grid[min(i_best + 1, lag_grid.size - 1)]
@@ -422,7 +449,7 @@ def _fit(data: _Data, lag_grid: np.ndarray, max_delay: int) -> tuple:
     a, b = lo, hi
     c1, c2 = b - golden * (b - a), a + golden * (b - a)
     f1, f2 = cost_at(c1), cost_at(c2)
-    for _ in range(30):
+    for _ in range(iterations):
         if f1 < f2:
             b, c2, f2 = c2, c1, f1
             c1 = b - golden * (b - a)
@@ -432,9 +459,12 @@ def _fit(data: _Data, lag_grid: np.ndarray, max_delay: int) -> tuple:
             c2 = a + golden * (b - a)
             f2 = cost_at(c2)
     lag = 0.5 * (a + b)
-    if lag_grid[i_best] == 0.0 and costs[d_best, i_best] <= cost_at(lag):
-        lag = 0.0
-    return lag, int(d_best), margin
+    cost = cost_at(lag)
+    if lag_grid[i_best] == 0.0 and grid_costs[i_best] <= cost:
+        return 0.0, float(grid_costs[i_best])
+    if grid_costs[i_best] < cost:  # the refinement never does worse than the grid
+        return float(lag_grid[i_best]), float(grid_costs[i_best])
+    return float(lag), float(cost)
 
 
 def _estimate(data: _Data, lag: float, delay: int) -> tuple:
@@ -565,9 +595,22 @@ def identify(logs: Sequence[FlightLog], mass: float, nominal: Optional[Params] =
 
     def run(subset: list) -> tuple:
         data = _prepare(subset, g, source, noise, window, rng)
-        lag, delay, margin = _fit(data, grid, max_steps)
+        lag, delay, margin, by_delay = _fit(data, grid, max_steps)
         theta, cov, sigma, n = _estimate(data, lag, delay)
         values, sd = _physical(theta, cov, lag, mass, l, F_nom)
+        # the lag-delay trade-off: the other whole-step delays, weighted by their likelihood relative to
+        # the best one's, add their estimates' spread about the chosen ones to the variances
+        costs = np.array([c for _, c in by_delay])
+        weights = np.exp(-0.5 * (costs - costs[delay]))
+        var, total = sd**2, 1.0
+        for d, (lag_d, _) in enumerate(by_delay):
+            if d == delay or weights[d] < 1e-12:
+                continue
+            theta_d, cov_d, *_ = _estimate(data, lag_d, d)
+            values_d, sd_d = _physical(theta_d, cov_d, lag_d, mass, l, F_nom)
+            var = var + weights[d] * (sd_d**2 + (values_d - values) ** 2)
+            total += weights[d]
+        sd = np.sqrt(var / total)
         return values, sd, theta, cov, sigma, n, delay, margin
 
     values, sd, theta, cov, sigma, n, delay, margin = run(logs)
