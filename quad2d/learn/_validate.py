@@ -51,6 +51,32 @@ def check_fields(cfg, spec: dict) -> None:
         object.__setattr__(cfg, field, value)
 
 
+def check_env_object(env, env_kwargs, what: str) -> None:
+    """Check an environment given as an object: a ``gymnasium.vector.VectorEnv``, with no options beside it.
+
+    Parameters
+    ----------
+    env : object
+        What was given in place of an environment id.
+    env_kwargs : dict or None
+        Options given with it (there must be none: the env was built with its own).
+    what : str
+        The caller or argument, for the message (e.g. ``"evaluate"``).
+
+    Raises
+    ------
+    ValueError
+        If ``env`` is not a vector env, or options came with it.
+    """
+    from gymnasium.vector import VectorEnv  # only for an env object: an id needs no gymnasium here
+
+    if not isinstance(env, VectorEnv):
+        raise ValueError(f"{what} takes an environment id (str) or a gymnasium.vector.VectorEnv, got {show(env)}")
+    if env_kwargs:
+        raise ValueError(f"env_kwargs {sorted(env_kwargs)} are options for an environment id; the given "
+                         f"{type(env).__name__} was built with its own")
+
+
 def learner_args(env_id, seed, config, cls, env_kwargs) -> tuple:
     """Check a training function's common arguments; return ``(config, seed, env_kwargs)``.
 
@@ -58,14 +84,7 @@ def learner_args(env_id, seed, config, cls, env_kwargs) -> tuple:
     dataclass can be changed after it was made).
     """
     if not isinstance(env_id, str):
-        from gymnasium.vector import VectorEnv  # only for an env object: an id needs no gymnasium here
-
-        if not isinstance(env_id, VectorEnv):
-            raise ValueError(f"env_id must be an environment id (str) or a gymnasium.vector.VectorEnv, "
-                             f"got {show(env_id)}")
-        if env_kwargs:
-            raise ValueError(f"env_kwargs {sorted(env_kwargs)} are options for an environment id; the given "
-                             f"{type(env_id).__name__} was built with its own")
+        check_env_object(env_id, env_kwargs, "env_id")
     seed = check_seed(seed, purpose="it seeds the training: initial parameters, noise and start states")
     if config is None:
         config = cls()

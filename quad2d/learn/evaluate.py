@@ -98,14 +98,11 @@ def vector_env(env, num_envs=None, env_kwargs=None, what: str = "this learner"):
     """
     if isinstance(env, str):
         return make_vec(env, num_envs, env_kwargs)
-    from gymnasium.vector import AutoresetMode, VectorEnv
+    from gymnasium.vector import AutoresetMode
 
-    if not isinstance(env, VectorEnv):
-        raise ValueError(f"{what} takes an environment id (str) or a gymnasium.vector.VectorEnv, "
-                         f"got {type(env).__name__}")
-    if env_kwargs:
-        raise ValueError(f"env_kwargs {sorted(env_kwargs)} are options for an environment id; the given "
-                         f"{type(env).__name__} was built with its own")
+    from ._validate import check_env_object
+
+    check_env_object(env, env_kwargs, what)
     if num_envs is not None and env.num_envs != num_envs:
         raise ValueError(f"{what} needs {num_envs} sub-environments, but the given env has {env.num_envs}")
     mode = (env.metadata or {}).get("autoreset_mode")
