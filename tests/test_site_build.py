@@ -11,7 +11,21 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE = ROOT / "_build" / "html"
-PAGES = sorted((SITE / "book").glob("*.html"))
+
+
+def _moved() -> dict:
+    """The old addresses of chapters that moved (book/_ext/moved_pages.py): redirects, not pages."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("moved_pages", ROOT / "book" / "_ext" / "moved_pages.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.MOVED
+
+
+MOVED = _moved()
+PAGES = sorted(p for p in (SITE / "book").glob("*.html") if f"book/{p.stem}" not in MOVED)
+REDIRECTS = sorted(p for p in (SITE / "book").glob("*.html") if f"book/{p.stem}" in MOVED)
 MAX_PAGE_BYTES = 1_000_000
 
 pytestmark = pytest.mark.site  # needs the built site (make book)
@@ -61,3 +75,13 @@ def test_page_loads_nothing_from_other_sites(page):
     assert parser.urls, "no resources found: the parser is not reading the page"
     external = [u for u in parser.urls if re.match(r"^(https?:)?//", u)]
     assert not external, f"{page.name} loads {external}"
+
+
+@pytest.mark.parametrize("page", REDIRECTS, ids=lambda p: p.stem)
+def test_a_moved_page_s_redirect_loads_nothing_and_stays_on_the_site(page):
+    parser = _Resources()
+    parser.feed(page.read_text(encoding="utf-8"))
+    assert parser.urls == [], f"{page.name} fetches {parser.urls}"
+    targets = re.findall(r'url=([^"]+)"|replace\("([^"]+)"|href="([^"]+)"', page.read_text(encoding="utf-8"))
+    targets = {t for group in targets for t in group if t}
+    assert targets == {Path(MOVED[f"book/{page.stem}"]).name + ".html"}, targets
