@@ -15,6 +15,7 @@ import functools
 import http.server
 import os
 import re
+import sys
 import threading
 from pathlib import Path
 from urllib.parse import urlparse
@@ -28,18 +29,9 @@ CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 
 pytestmark = pytest.mark.site
 
+sys.path.insert(0, str(ROOT / "book" / "_ext"))
+from moved_pages import MOVED  # noqa: E402  (the old addresses of chapters that moved: redirects, not pages)
 
-def _moved() -> dict:
-    """The old addresses of chapters that moved (book/_ext/moved_pages.py): redirects, not pages."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("moved_pages", ROOT / "book" / "_ext" / "moved_pages.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.MOVED
-
-
-MOVED = _moved()
 # The book's chapters, from the table of contents (index.html and the moved pages' old addresses only redirect).
 PAGES = sorted(p.relative_to(SITE).as_posix() for p in (SITE / "book").glob("*.html")
                if f"book/{p.stem}" not in MOVED)

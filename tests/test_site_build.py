@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import sys
 from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote
@@ -12,18 +13,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SITE = ROOT / "_build" / "html"
 
+sys.path.insert(0, str(ROOT / "book" / "_ext"))
+from moved_pages import MOVED  # noqa: E402  (the old addresses of chapters that moved: redirects, not pages)
 
-def _moved() -> dict:
-    """The old addresses of chapters that moved (book/_ext/moved_pages.py): redirects, not pages."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("moved_pages", ROOT / "book" / "_ext" / "moved_pages.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.MOVED
-
-
-MOVED = _moved()
 PAGES = sorted(p for p in (SITE / "book").glob("*.html") if f"book/{p.stem}" not in MOVED)
 REDIRECTS = sorted(p for p in (SITE / "book").glob("*.html") if f"book/{p.stem}" in MOVED)
 MAX_PAGE_BYTES = 1_000_000
